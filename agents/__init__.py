@@ -1,0 +1,1 @@
+"""Reinforcement-learning agents trained with Stable-Baselines3 on the gear_env environments."""

@@ -1,0 +1,107 @@
+"""Figures of merit of a drop test (MODEL.md section 3).
+
+The names here are the package's vocabulary: the simulation functions, the
+environments' ``info["metrics"]`` and the benchmark all use them.
+"""
+
+import math
+
+import numpy as np
+
+from gear_env.params.drop import DropTestConfig
+
+#: Half-width of the band around the static ground load that counts as settled, in weights.
+SETTLING_BAND = 0.05
+
+
+def ideal_peak_force(config: DropTestConfig) -> float:
+    """The floor no controller can beat: a flat strut force over the whole stroke (N).
+
+    A constant force ``F`` that strokes the strut to ``max_stroke`` while the
+    tire deflects ``F/k_t`` in series must absorb the touchdown kinetic energy
+    plus the net work of gravity and lift over that travel::
+
+        F·(s_max + F/k_t) = ½(M + m)·v_td² + (1 − λ)(M + m)·g·(s_max + F/k_t)
+
+    a quadratic in ``F`` whose positive root is returned.  (Approximate, as in
+    MODEL.md: it ignores the wheel's own dynamics and the gas preload.)
+    """
+    drop = config.drop
+    k = config.tire.stiffness
+    s = config.strut.max_stroke
+    energy = 0.5 * drop.total_mass * drop.touchdown_speed**2
+    net_weight = (1.0 - drop.lift_ratio) * drop.weight
+    # F²/k + F·(s − W'/k) − (E + W'·s) = 0
+    b = s - net_weight / k
+    c = energy + net_weight * s
+    return 0.5 * k * (-b + math.sqrt(b * b + 4.0 * c / k))
+
+
+def first_compression_end(stroke_rate: np.ndarray) -> int:
+    """Index of the first stroke maximum: where the stroke rate first turns from positive to not."""
+    positive = stroke_rate > 0.0
+    turns = np.flatnonzero(positive[:-1] & ~positive[1:])
+    return int(turns[0] + 1) if turns.size else len(stroke_rate) - 1
+
+
+def strut_efficiency(stroke: np.ndarray, strut_force: np.ndarray, stroke_rate: np.ndarray) -> float:
+    """``η = ∫F_strut ds / (F_strut,max · s_peak)`` over the first compression (-)."""
+    end = first_compression_end(stroke_rate) + 1
+    s, f = stroke[:end], strut_force[:end]
+    peak_force, peak_stroke = float(np.max(f)), float(s[-1])
+    if peak_force <= 0.0 or peak_stroke <= 0.0:
+        return 0.0
+    return float(np.trapezoid(f, s) / (peak_force * peak_stroke))
+
+
+def settling_time(time: np.ndarray, ground_force: np.ndarray, config: DropTestConfig) -> float:
+    """First time after which the ground force stays within ±5 % W of ``(1 − λ)·W`` (s).
+
+    ``nan`` when the run ends outside the band.
+    """
+    weight = config.drop.weight
+    outside = np.abs(ground_force - (1.0 - config.drop.lift_ratio) * weight) > SETTLING_BAND * weight
+    if outside[-1]:
+        return math.nan
+    last_outside = np.flatnonzero(outside)
+    return float(time[last_outside[-1] + 1]) if last_outside.size else float(time[0])
+
+
+def drop_metrics(
+    time: np.ndarray,
+    stroke: np.ndarray,
+    stroke_rate: np.ndarray,
+    strut_force: np.ndarray,
+    ground_force: np.ndarray,
+    tire_deflection: np.ndarray,
+    config: DropTestConfig,
+) -> dict:
+    """All drop-test figures, SI and in weights ``W = (M + m)·g``.
+
+    Keys: ``peak_ground_force`` (N), ``peak_strut_force`` (N), ``max_stroke`` (m),
+    ``efficiency`` (-), ``bottomed`` (the stroke passed ``max_stroke``),
+    ``bounced`` (the tire left the ground after first contact),
+    ``settling_time`` (s, :func:`settling_time`), ``ideal_peak_force`` (N), and
+    ``weight`` (N), ``peak_ground_force_W``, ``peak_strut_force_W``,
+    ``ideal_ratio`` (peak ground force over the ideal).
+    """
+    weight = config.drop.weight
+    contact = tire_deflection > 0.0
+    first_contact = np.argmax(contact) if contact.any() else len(contact)
+    peak_ground = float(np.max(ground_force))
+    peak_strut = float(np.max(strut_force))
+    ideal = ideal_peak_force(config)
+    return {
+        "peak_ground_force": peak_ground,
+        "peak_strut_force": peak_strut,
+        "max_stroke": float(np.max(stroke)),
+        "efficiency": strut_efficiency(stroke, strut_force, stroke_rate),
+        "bottomed": bool(np.max(stroke) > config.strut.max_stroke),
+        "bounced": bool(contact.any() and not contact[first_contact:].all()),
+        "settling_time": settling_time(time, ground_force, config),
+        "ideal_peak_force": ideal,
+        "weight": weight,
+        "peak_ground_force_W": peak_ground / weight,
+        "peak_strut_force_W": peak_strut / weight,
+        "ideal_ratio": peak_ground / ideal,
+    }

@@ -1,0 +1,36 @@
+"""Field checks shared by the parameter dataclasses.
+
+Each raises ``ValueError`` naming the field and the offending value, so a bad
+configuration fails where it is made, not deep inside an integration.
+"""
+
+import math
+import numbers
+
+
+def finite(name, value):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
+
+
+def positive(name, value):
+    finite(name, value)
+    if value <= 0.0:
+        raise ValueError(f"{name} must be positive, got {value!r}")
+
+
+def non_negative(name, value):
+    finite(name, value)
+    if value < 0.0:
+        raise ValueError(f"{name} must be non-negative, got {value!r}")
+
+
+def within(name, value, low, high):
+    finite(name, value)
+    if not low <= value <= high:
+        raise ValueError(f"{name} must lie in [{low}, {high}], got {value!r}")
+
+
+def one_of(name, value, choices):
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {sorted(choices)}, got {value!r}")

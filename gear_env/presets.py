@@ -1,0 +1,19 @@
+"""Named configurations: the paper's F-15-like gear and the certification cases.
+
+Every preset is an ordinary frozen dataclass; derive variants with
+:func:`dataclasses.replace`.
+"""
+
+from dataclasses import replace
+
+from gear_env import units
+from gear_env.params.drop import DropParams, DropTestConfig
+
+#: The paper's F-15-like drop test: 10 ft/s, no lift, from touchdown (MODEL.md section 3).
+F15_DROP_TEST = DropTestConfig()
+
+#: FAR 25.473 limit drop: 10 ft/s with lift equal to the weight (FAR 25.473, 25.723).
+FAR25_LIMIT_DROP = replace(F15_DROP_TEST, drop=DropParams(lift_ratio=1.0, sink_rate=units.from_ft_per_s(10.0)))
+
+#: FAR 25.723 reserve-energy drop: 12 ft/s with lift equal to the weight.
+FAR25_RESERVE_DROP = replace(F15_DROP_TEST, drop=DropParams(lift_ratio=1.0, sink_rate=units.from_ft_per_s(12.0)))

@@ -1,0 +1,32 @@
+"""The one result type of every simulation in :mod:`gear_env.simulate`."""
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Time series in SI units and the figures of merit of one simulation.
+
+    Attributes:
+        time: sample times (s), shape ``(T,)``.
+        series: named time series, each of shape ``(T,)``, in SI units (the
+            name's docs in each simulation function give the unit).
+        metrics: scalar results (SI, or as documented by the simulation).
+
+    ``trajectory["stroke"]`` is ``trajectory.series["stroke"]``.
+    """
+
+    time: np.ndarray
+    series: Mapping[str, np.ndarray]
+    metrics: Mapping[str, float] = field(default_factory=dict)
+
+    def __post_init__(self):
+        for name, values in self.series.items():
+            if np.shape(values) != np.shape(self.time):
+                raise ValueError(f"series {name!r} has shape {np.shape(values)}, time has {np.shape(self.time)}")
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.series[name]
