@@ -24,8 +24,8 @@ def constant_velocity(
 ) -> Trajectory:
     """Condition 1: the strut compressed at a constant rate from 0 to ``max_stroke``.
 
-    With ``ṡ`` constant the orifice and friction forces are constant and only
-    the gas spring varies (the paper's Fig. 11).
+    With ``ṡ`` constant the orifice force is constant; the gas spring, and the
+    seal friction proportional to it, vary with the stroke (the paper's Fig. 11).
 
     Returns:
         A :class:`Trajectory` with series ``stroke`` (m), ``stroke_rate`` (m/s),

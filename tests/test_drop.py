@@ -1,0 +1,197 @@
+"""The drop test and the lumped-mass test against MODEL.md, energy and a Radau solution."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from gear_env import DropParams, StrutParams, metrics, presets, simulate, units
+from gear_env.physics import drop as dp
+from gear_env.physics import integrate
+
+NOMINAL = presets.F15_DROP_TEST
+
+
+def test_passive_drop_matches_model_md(passive_drop):
+    m = passive_drop.metrics
+    assert m["peak_ground_force_W"] == pytest.approx(2.96, abs=0.01)
+    assert m["ideal_peak_force"] / m["weight"] == pytest.approx(2.03, abs=0.01)
+    assert m["ideal_ratio"] == pytest.approx(1.46, abs=0.01)
+    assert not m["bottomed"]
+    assert 0.0 < m["max_stroke"] < NOMINAL.strut.max_stroke
+    assert 0.5 < m["efficiency"] < 1.0
+
+
+def test_ideal_peak_force_solves_the_energy_equation():
+    for config in (NOMINAL, presets.FAR25_LIMIT_DROP, presets.FAR25_RESERVE_DROP):
+        force = metrics.ideal_peak_force(config)
+        travel = config.strut.max_stroke + force / config.tire.stiffness
+        drop = config.drop
+        absorbed = 0.5 * drop.total_mass * drop.touchdown_speed**2 + (1 - drop.lift_ratio) * drop.weight * travel
+        assert force * travel == pytest.approx(absorbed, rel=1e-12)
+
+
+@pytest.mark.parametrize("height_in", [6.71, 18.65, 26.85])
+def test_free_fall_reaches_touchdown_speed(height_in):
+    config = replace(NOMINAL, drop=DropParams(sink_rate=0.0, drop_height=units.from_in(height_in)))
+    run = simulate.drop_test(config, t_end=0.5)
+    deflection = run["tire_deflection"]
+    i = int(np.argmax(deflection > 0.0))
+    # Interpolate the unsprung speed to the instant of contact.
+    w = -deflection[i - 1] / (deflection[i] - deflection[i - 1])
+    speed = (1 - w) * run["unsprung_velocity"][i - 1] + w * run["unsprung_velocity"][i]
+    expected = {6.71: 6.0, 18.65: 10.0, 26.85: 12.0}[height_in]
+    assert units.to_ft_per_s(speed) == pytest.approx(expected, rel=1e-3)
+    # In free fall the strut rests on its extension stop, in equilibrium with the preload.
+    assert np.all(run["stroke"][:i] < 0.0)
+    assert np.all(np.abs(run["strut_force"][: i - 1]) < 1.0)
+
+
+def test_lumped_mass_gas_only_validation_figure():
+    strut = StrutParams(orifice_area=1.0, friction_coefficient=0.0, max_stroke=units.from_in(20.0))
+    run = simulate.lumped_mass(strut, units.from_lb(10_000.0), units.from_ft_per_s(10.0), lift_ratio=1.0, duration=1.0)
+    assert units.to_in(run.metrics["max_stroke"]) == pytest.approx(16.80, rel=5e-3)
+    assert units.to_lbf(run.metrics["peak_strut_force"]) == pytest.approx(30_683.0, rel=5e-3)
+    # Nothing dissipates: it rebounds to full extension.
+    assert run["stroke"][-1] < 0.5 * run.metrics["max_stroke"]
+    assert np.min(run["stroke_rate"]) < -0.9 * units.from_ft_per_s(10.0)
+
+
+def test_dual_friction_settles_at_static_equilibrium_single_does_not():
+    mass, sink = units.from_lb(10_000.0), units.from_ft_per_s(10.0)
+    dual = simulate.lumped_mass(StrutParams(friction_model="dual"), mass, sink, duration=6.0)
+    single = simulate.lumped_mass(StrutParams(friction_model="single"), mass, sink, duration=6.0)
+    static = dual.metrics["static_stroke"]
+    assert dual.metrics["final_stroke"] == pytest.approx(static, abs=1e-4)
+    # Coulomb friction proportional to the gas force sticks the strut away from equilibrium.
+    assert abs(single.metrics["final_stroke"] - static) > 5e-3
+
+
+def test_ground_force_settles_at_the_weight_without_lift():
+    run = simulate.drop_test(NOMINAL, t_end=5.0)
+    last_half_second = slice(-500, None)
+    assert run["ground_force"][last_half_second] == pytest.approx(NOMINAL.drop.weight, rel=3e-3)
+    assert run.metrics["settling_time"] < 2.0
+    # The gas pressure returns to the static pressure: 10,000 lbf on 6.667 in² is 1500 psi.
+    assert units.to_psi(run["gas_pressure"][-1]) == pytest.approx(1500.0, rel=3e-3)
+
+
+ENERGY_CASES = {
+    "passive": (NOMINAL, None),
+    "smallest orifice": (NOMINAL, NOMINAL.strut.orifice_area_min),
+    "largest orifice, bottoming": (NOMINAL, NOMINAL.strut.orifice_area_max),
+    "FAR 25 reserve with lift": (presets.FAR25_RESERVE_DROP, None),
+    "free fall, single friction, damped tire": (
+        replace(
+            NOMINAL,
+            strut=StrutParams(friction_model="single"),
+            tire=replace(NOMINAL.tire, damping=2000.0),
+            drop=DropParams(drop_height=units.from_in(6.0)),
+        ),
+        None,
+    ),
+}
+
+
+@pytest.mark.parametrize("case", list(ENERGY_CASES))
+def test_energy_balance_at_every_step(case):
+    config, orifice = ENERGY_CASES[case]
+    run = simulate.drop_test(config, orifice=orifice)
+    drop = config.drop
+    # Energy put in so far: initial kinetic energy, gas preload energy is zero at s≈0,
+    # plus the net work of gravity and lift along the path.
+    work = (drop.sprung_mass * units.STANDARD_GRAVITY - drop.lift_ratio * drop.weight) * (
+        run["sprung_position"] - run["sprung_position"][0]
+    ) + drop.unsprung_mass * units.STANDARD_GRAVITY * (run["unsprung_position"] - run["unsprung_position"][0])
+    energy_in = 0.5 * drop.total_mass * drop.sink_rate**2 + np.maximum(work, 0.0)
+    assert np.all(np.abs(run["energy_residual"]) <= 0.005 * energy_in)
+    if orifice == NOMINAL.strut.orifice_area_max:
+        assert run.metrics["bottomed"]
+
+
+def _radau_drop(config, area, t_end):
+    params = dp.pack_drop(config)
+    command = np.array([area])
+
+    def rhs(t, y):
+        out = np.empty_like(y)
+        dp.drop_derivatives(y, params, command, out)
+        return out
+
+    y0 = dp.drop_initial_state(config, area)
+    sol = solve_ivp(rhs, (0.0, t_end), y0, method="Radau", rtol=1e-9, atol=1e-12, max_step=5e-4)
+    states = sol.y.T
+    stroke, *_, tire = dp.drop_forces(states, params, np.broadcast_to(command, (len(states), 1)))
+    return tire.max(), stroke.max()
+
+
+@pytest.mark.parametrize("area_in2", [0.02, 0.04, 0.085, 0.2, 0.4])
+def test_rk4_matches_radau_across_the_orifice_range(area_in2):
+    area = units.from_in2(area_in2)
+    t_end = 0.6  # past the peak stroke for every area
+    run = simulate.drop_test(NOMINAL, orifice=area, t_end=t_end)
+    peak_ground, max_stroke = _radau_drop(NOMINAL, area, t_end)
+    assert run.metrics["peak_ground_force"] == pytest.approx(peak_ground, rel=5e-3)
+    assert run.metrics["max_stroke"] == pytest.approx(max_stroke, rel=5e-3)
+    if area_in2 >= 0.2:
+        assert run.metrics["bottomed"], "the end stop must be engaged in the wide-orifice cases"
+
+
+def test_stiff_switch_to_smallest_orifice_stays_stable():
+    """An ideal valve slammed shut at full stroke rate: the sub-steps grow, the result stays accurate."""
+    config = replace(NOMINAL, strut=replace(NOMINAL.strut, valve_time_constant=0.0))
+    small, large = config.strut.orifice_area_min, config.strut.orifice_area_max
+    switch = 0.04
+    run = simulate.drop_test(config, orifice=lambda t, s: large if t < switch - 1e-9 else small, t_end=0.3)
+    params = dp.pack_drop(config)
+    state = dp.drop_initial_state(config, large)
+
+    def rhs_for(area):
+        def rhs(t, y):
+            out = np.empty_like(y)
+            dp.drop_derivatives(y, params, np.array([area]), out)
+            return out
+
+        return rhs
+
+    first = solve_ivp(rhs_for(large), (0, switch), state, method="Radau", rtol=1e-9, atol=1e-12, max_step=5e-4)
+    second = solve_ivp(
+        rhs_for(small), (switch, 0.3), first.y[:, -1], method="Radau", rtol=1e-9, atol=1e-12, max_step=5e-4
+    )
+    states = np.concatenate([first.y.T, second.y.T])
+    areas = np.concatenate([np.full(first.t.size, large), np.full(second.t.size, small)])[:, None]
+    *_, tire = dp.drop_forces(states, params, areas)
+    assert run.metrics["peak_ground_force"] == pytest.approx(tire.max(), rel=5e-3)
+    # The stability bound, not the accuracy bound, sets the sub-steps right after the switch.
+    i = int(round(switch / config.time_step))
+    state_at_switch = np.stack([run[n][i] for n in ("sprung_position", "sprung_velocity")])
+    batch_state = dp.drop_initial_state(config, small)[None]
+    batch_state[0, [dp.Z1, dp.V1, dp.Z2, dp.V2]] = (
+        *state_at_switch,
+        run["unsprung_position"][i],
+        run["unsprung_velocity"][i],
+    )
+    steps = integrate.substep_count(
+        integrate.DROP_TEST, batch_state[0], params, np.array([small]), config.time_step, config.max_substep
+    )
+    assert steps > round(config.time_step / config.max_substep)
+
+
+def test_batch_equals_single_runs():
+    configs = [NOMINAL, presets.FAR25_LIMIT_DROP, replace(NOMINAL, drop=DropParams(sink_rate=2.0))]
+    batch = simulate.drop_tests(configs)
+    for config, run in zip(configs, batch, strict=True):
+        single = simulate.drop_test(config)
+        np.testing.assert_array_equal(run["ground_force"], single["ground_force"])
+        assert run.metrics == single.metrics
+
+
+def test_batch_rejects_mixed_time_steps():
+    with pytest.raises(ValueError, match="time_step"):
+        simulate.drop_tests([NOMINAL, replace(NOMINAL, time_step=5e-4)])
+
+
+def test_schedule_is_clipped_to_the_valve_range():
+    run = simulate.drop_test(NOMINAL, orifice=lambda t, s: 1.0, t_end=0.05)
+    assert np.all(run["orifice_command"] == NOMINAL.strut.orifice_area_max)
