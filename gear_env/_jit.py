@@ -9,6 +9,21 @@ of each equation.  ``cache=True`` keeps the machine code in ``__pycache__`` so
 that only the first run on a machine pays for compilation.
 """
 
+import types
+
 import numba
 
 kernel = numba.njit(cache=True, nogil=True)
+
+
+def threaded_kernel(function):
+    """Compile ``function`` a second time with its ``numba.prange`` loops run on all cores.
+
+    numba names a cache entry after the function's qualified name, so the
+    threaded compilation gets a renamed copy of the same code object;
+    otherwise it would load the serial compilation from the cache.
+    """
+    twin = types.FunctionType(function.__code__, function.__globals__, function.__name__ + "_threaded")
+    twin.__qualname__ = function.__qualname__ + "_threaded"
+    twin.__doc__ = function.__doc__
+    return numba.njit(cache=True, nogil=True, parallel=True)(twin)

@@ -80,7 +80,7 @@ class DropTestConfig:
     drop: DropParams = field(default_factory=DropParams)
     duration: float = 1.5
     time_step: float = 1.0e-3
-    max_substep: float = 2.0e-4
+    max_substep: float = 5.0e-4
 
     def __post_init__(self):
         for name, kind in (("strut", StrutParams), ("tire", TireParams), ("drop", DropParams)):

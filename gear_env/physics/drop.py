@@ -100,13 +100,23 @@ def drop_derivatives(state, params, command, out):
 
 @kernel
 def drop_stiffness_rate(state, params, command):
-    """Fastest decay rate (1/s) of the orifice damping, for the integrator's sub-steps."""
+    """Bound (1/s) on the fastest eigenvalue of the drop test, for the integrator's sub-steps.
+
+    The orifice damping dominates at small orifices and high stroke rates; an
+    engaged end stop adds ``c_stop/m + √(k_stop/m)`` on the reduced mass.
+    """
     mass = params[..., SPRUNG_MASS]
     wheel = params[..., UNSPRUNG_MASS]
+    reduced = mass * wheel / (mass + wheel)
     # The valve moves toward the command within a step: the smaller area bounds the damping.
     area = np.minimum(valve_area(state, params, command), command[..., 0])
+    stroke = state[..., Z1] - state[..., Z2]
     stroke_rate = state[..., V1] - state[..., V2]
-    return st.orifice_stiffness_rate(stroke_rate, area, params, mass * wheel / (mass + wheel))
+    orifice = st.orifice_stiffness_rate(stroke_rate, area, params, reduced)
+    in_stop = (stroke < 0.0) + (stroke > params[..., st.MAX_STROKE])
+    stop = in_stop * (params[..., st.STOP_DAMPING] / reduced + np.sqrt(params[..., st.STOP_STIFFNESS] / reduced))
+    tire = params[..., TIRE_DAMPING] / wheel + np.sqrt(params[..., TIRE_STIFFNESS] / wheel)
+    return orifice + stop + tire
 
 
 @kernel

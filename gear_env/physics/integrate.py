@@ -14,9 +14,10 @@ region (|λ·h| < 2.78 on the negative real axis) when a small orifice makes the
 oleo damping stiff.  Members of a batch take their own number of sub-steps.
 """
 
+import numba
 import numpy as np
 
-from gear_env._jit import kernel
+from gear_env._jit import kernel, threaded_kernel
 from gear_env.physics import drop
 
 DROP_TEST = 0
@@ -25,6 +26,11 @@ LUMPED_MASS = 1
 # |λ·h| per RK4 sub-step on the stiffest mode: well inside the 2.78 stability
 # limit, and where RK4 still damps that mode accurately.
 STABLE_RATE_STEP = 1.0
+
+#: Batches at least this large are integrated on all cores.
+THREADED_MIN_BATCH = 256
+#: Work units a threaded step splits a batch into.
+PARALLEL_CHUNKS = 64
 
 
 @kernel
@@ -74,8 +80,7 @@ def substep_count(model, y, p, u, dt, max_substep):
     return int(max(1.0, by_accuracy, by_stability))
 
 
-@kernel
-def advance(model, state, params, command, dt, max_substep):
+def _advance(model, state, params, command, dt, max_substep):
     """Advance a batch by one time step ``dt`` in place.
 
     Args:
@@ -89,27 +94,53 @@ def advance(model, state, params, command, dt, max_substep):
     Returns:
         The largest number of sub-steps any member took.
     """
-    size = state.shape[1]
-    k1 = np.empty(size)
-    k2 = np.empty(size)
-    k3 = np.empty(size)
-    k4 = np.empty(size)
-    tmp = np.empty(size)
-    most = 0
-    for i in range(state.shape[0]):
-        n = substep_count(model, state[i], params[i], command[i], dt, max_substep)
-        _rk4_substeps(model, state[i], params[i], command[i], dt / n, n, k1, k2, k3, k4, tmp)
-        most = max(most, n)
-    return most
+    members, size = state.shape
+    chunks = min(members, PARALLEL_CHUNKS)
+    most = np.zeros(chunks, dtype=np.int64)
+    # Chunks so that each thread allocates its RK4 scratch once, not once per member.
+    for chunk in numba.prange(chunks):
+        k1 = np.empty(size)
+        k2 = np.empty(size)
+        k3 = np.empty(size)
+        k4 = np.empty(size)
+        tmp = np.empty(size)
+        for i in range(chunk * members // chunks, (chunk + 1) * members // chunks):
+            n = substep_count(model, state[i], params[i], command[i], dt, max_substep)
+            _rk4_substeps(model, state[i], params[i], command[i], dt / n, n, k1, k2, k3, k4, tmp)
+            most[chunk] = max(most[chunk], n)
+    return most.max()
+
+
+# One source, two compilations: serial for small batches (no thread start-up
+# cost, the single environments), threaded over the batch for large ones.
+advance_serial = kernel(_advance)
+advance_threaded = threaded_kernel(_advance)
+
+def advance(model, state, params, command, dt, max_substep):
+    """Advance a batch by one time step in place (see :func:`_advance`); threads for large batches."""
+    if state.shape[0] >= THREADED_MIN_BATCH:
+        return advance_threaded(model, state, params, command, dt, max_substep)
+    return advance_serial(model, state, params, command, dt, max_substep)
+
+
+def trajectory(model, state, params, command, dt, max_substep, n_steps):
+    """Integrate ``n_steps`` steps with a constant command; returns ``(n_steps + 1, N, n_state)``."""
+    if state.shape[0] < THREADED_MIN_BATCH:
+        return _trajectory_serial(model, state, params, command, dt, max_substep, n_steps)
+    out = np.empty((n_steps + 1,) + state.shape)
+    out[0] = state
+    for step in range(n_steps):
+        out[step + 1] = out[step]
+        advance_threaded(model, out[step + 1], params, command, dt, max_substep)
+    return out
 
 
 @kernel
-def trajectory(model, state, params, command, dt, max_substep, n_steps):
-    """Integrate ``n_steps`` steps with a constant command; returns ``(n_steps + 1, N, n_state)``."""
+def _trajectory_serial(model, state, params, command, dt, max_substep, n_steps):
+    # Compiled loop: a small batch would otherwise pay Python's call overhead every step.
     out = np.empty((n_steps + 1,) + state.shape)
-    y = state.copy()
-    out[0] = y
+    out[0] = state
     for step in range(n_steps):
-        advance(model, y, params, command, dt, max_substep)
-        out[step + 1] = y
+        out[step + 1] = out[step]
+        advance_serial(model, out[step + 1], params, command, dt, max_substep)
     return out
