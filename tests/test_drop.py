@@ -4,6 +4,8 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st_
 from scipy.integrate import solve_ivp
 
 from gear_env import DropParams, StrutParams, metrics, presets, simulate, units
@@ -195,3 +197,32 @@ def test_batch_rejects_mixed_time_steps():
 def test_schedule_is_clipped_to_the_valve_range():
     run = simulate.drop_test(NOMINAL, orifice=lambda t, s: 1.0, t_end=0.05)
     assert np.all(run["orifice_command"] == NOMINAL.strut.orifice_area_max)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    sink_rate=st_.floats(0.5, 4.5),
+    mass_scale=st_.floats(0.6, 1.4),
+    lift_ratio=st_.floats(0.0, 1.0),
+    friction=st_.floats(0.0, 0.3),
+    friction_model=st_.sampled_from(["single", "dual"]),
+    area_fraction=st_.floats(0.0, 1.0),
+    height=st_.floats(0.0, 0.3),
+)
+def test_energy_balance_and_finiteness_for_random_admissible_drops(
+    sink_rate, mass_scale, lift_ratio, friction, friction_model, area_fraction, height
+):
+    strut = replace(NOMINAL.strut, friction_coefficient=friction, friction_model=friction_model)
+    drop = replace(
+        NOMINAL.drop,
+        sink_rate=sink_rate,
+        sprung_mass=NOMINAL.drop.sprung_mass * mass_scale,
+        lift_ratio=lift_ratio,
+        drop_height=height,
+    )
+    config = replace(NOMINAL, strut=strut, drop=drop)
+    area = strut.orifice_area_min + area_fraction * (strut.orifice_area_max - strut.orifice_area_min)
+    run = simulate.drop_test(config, orifice=area, t_end=0.8)
+    assert all(np.all(np.isfinite(series)) for series in run.series.values())
+    energy_scale = 0.5 * drop.total_mass * drop.touchdown_speed**2 + drop.weight * run.metrics["max_stroke"]
+    assert np.max(np.abs(run["energy_residual"])) <= 0.005 * energy_scale
