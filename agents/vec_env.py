@@ -1,0 +1,104 @@
+"""Stable-Baselines3 on a native Gymnasium vector environment.
+
+SB3 does not take a ``gymnasium.vector.VectorEnv``: its ``VecEnv`` returns a
+list of info dicts, resets finished members within the same step and puts
+the last observation in ``info["terminal_observation"]``.  That is
+Gymnasium's ``SAME_STEP`` autoreset, so :class:`SB3VecEnv` asks for that mode
+and only re-packs what the vector environment returns; the whole batch is
+still stepped in one call of the physics core.
+
+Example::
+
+    import gymnasium as gym
+    from gymnasium.vector import AutoresetMode
+    from stable_baselines3 import PPO
+    from agents.vec_env import SB3VecEnv
+
+    vec = gym.make_vec("gear_env/DropTest-v0", num_envs=16, autoreset_mode=AutoresetMode.SAME_STEP)
+    model = PPO("MlpPolicy", SB3VecEnv(vec)).learn(10_000)
+"""
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AutoresetMode
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv
+
+
+class SB3VecEnv(VecEnv):
+    """Present a ``SAME_STEP`` Gymnasium vector environment as an SB3 ``VecEnv``.
+
+    Args:
+        env: a ``gymnasium.vector.VectorEnv`` whose ``metadata["autoreset_mode"]``
+            is ``AutoresetMode.SAME_STEP``.
+
+    Raises:
+        ValueError: for any other autoreset mode (SB3 would learn from the
+            wrong transitions under ``NEXT_STEP``).
+    """
+
+    def __init__(self, env: gym.vector.VectorEnv):
+        mode = env.metadata.get("autoreset_mode")
+        if mode != AutoresetMode.SAME_STEP:
+            raise ValueError(f"SB3VecEnv needs autoreset_mode=AutoresetMode.SAME_STEP, the vector env has {mode!r}")
+        self.env = env
+        self._actions: np.ndarray | None = None
+        super().__init__(env.num_envs, env.single_observation_space, env.single_action_space)
+
+    def reset(self):
+        # SB3 seeds member i with seed + i; a Gymnasium vector env does the same from one int.
+        seed = self._seeds[0]
+        options = self._options[0] or None
+        observations, info = self.env.reset(seed=seed, options=options)
+        self._reset_seeds()
+        self._reset_options()
+        self.reset_infos = self._unbatch(info)
+        return observations
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = actions
+
+    def step_wait(self):
+        observations, rewards, terminated, truncated, info = self.env.step(self._actions)
+        dones = np.logical_or(terminated, truncated)
+        infos = self._unbatch(info)
+        if dones.any():
+            final_obs = info["final_obs"]
+            final_infos = self._unbatch(info.get("final_info", {}))
+            for i in np.flatnonzero(dones):
+                infos[i].update(final_infos[i])
+                infos[i]["terminal_observation"] = final_obs[i]
+                infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+        return observations, np.asarray(rewards, dtype=np.float32), dones, infos
+
+    def _unbatch(self, info: dict[str, Any]) -> list[dict[str, Any]]:
+        """Gymnasium's dict of arrays (with ``_key`` masks) to SB3's list of dicts."""
+        infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+        for key, values in info.items():
+            if key.startswith("_") or key in ("final_obs", "final_info"):
+                continue
+            mask = info.get(f"_{key}", np.ones(self.num_envs, dtype=bool))
+            for i in np.flatnonzero(mask):
+                infos[i][key] = values[i] if not isinstance(values, dict) else {k: v[i] for k, v in values.items()}
+        return infos
+
+    def close(self) -> None:
+        self.env.close()
+
+    def get_attr(self, attr_name: str, indices=None) -> list[Any]:
+        return [getattr(self.env, attr_name, None) for _ in self._get_indices(indices)]
+
+    def set_attr(self, attr_name: str, value: Any, indices=None) -> None:
+        setattr(self.env, attr_name, value)
+
+    def env_method(self, method_name: str, *method_args, indices=None, **method_kwargs) -> list[Any]:
+        result = getattr(self.env, method_name)(*method_args, **method_kwargs)
+        return [result for _ in self._get_indices(indices)]
+
+    def env_is_wrapped(self, wrapper_class, indices=None) -> list[bool]:
+        return [False for _ in self._get_indices(indices)]
+
+    def get_images(self):
+        frames = self.env.render()
+        return list(frames) if frames is not None else [None] * self.num_envs

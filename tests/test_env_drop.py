@@ -1,0 +1,390 @@
+"""The drop-test environments: Gymnasium and SB3 conformance, exactness against the simulator, vector semantics."""
+
+import math
+import pickle
+import warnings
+from dataclasses import replace
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from gymnasium.vector import AutoresetMode, SyncVectorEnv
+from gymnasium.wrappers import TimeLimit
+from hypothesis import given, settings
+from hypothesis import strategies as hs
+
+import gear_env.envs
+from gear_env import presets, simulate
+from gear_env.envs import DropTestEnv, DropTestVectorEnv
+from gear_env.envs.drop_test import INFO_KEYS
+
+gear_env.envs.register_envs()
+
+BASE = presets.F15_DROP_TEST
+RANDOM = {
+    "sink_rate_range": (1.8, 3.7),
+    "sprung_mass_scale_range": (0.8, 1.2),
+    "lift_ratio_range": (0.0, 1.0),
+    "friction_coefficient_range": (0.05, 0.2),
+    "extended_pressure_scale_range": (0.8, 1.2),
+}
+SCENARIOS = [pytest.param({}, id="default"), pytest.param(RANDOM, id="randomized")]
+
+
+def constant_action(config, area):
+    """The action that commands ``area``."""
+    lo, hi = config.strut.orifice_area_min, config.strut.orifice_area_max
+    return np.array([2.0 * (area - lo) / (hi - lo) - 1.0], dtype=np.float64)
+
+
+def run_episode(env, action, seed=0, options=None):
+    obs, info = env.reset(seed=seed, options=options)
+    total, steps = 0.0, 0
+    while True:
+        obs, reward, terminated, truncated, info = env.step(action)
+        total += reward
+        steps += 1
+        if terminated or truncated:
+            return total, steps, terminated, info
+
+
+@pytest.mark.parametrize("scenario", SCENARIOS)
+def test_gymnasium_checker(scenario):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # any checker warning fails the test
+        # Through make, so that the checker has a spec and also tries every declared render mode.
+        check_env(gym.make("gear_env/DropTest-v0", **scenario).unwrapped)
+        check_env(gym.make("gear_env/DropTest-v0", render_mode="rgb_array", **scenario).unwrapped)
+
+
+@pytest.mark.parametrize("scenario", SCENARIOS)
+def test_sb3_checker(scenario):
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sb3_check_env(DropTestEnv(**scenario), warn=True)
+
+
+def test_registered_make_and_make_vec():
+    env = gym.make("gear_env/DropTest-v0")
+    assert env.spec.max_episode_steps == 1500
+    assert isinstance(env.unwrapped, DropTestEnv)
+    env = gym.make("gear_env:gear_env/DropTest-v0", sink_rate_range=(2.0, 3.0))
+    assert isinstance(env.unwrapped, DropTestEnv)
+    envs = gym.make_vec("gear_env/DropTest-v0", num_envs=3)
+    assert isinstance(envs.unwrapped, DropTestVectorEnv)
+    assert envs.unwrapped.max_episode_steps == 1500
+    assert envs.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+    gear_env.envs.register_envs()  # idempotent
+
+
+def test_seeded_runs_are_identical():
+    actions = np.random.default_rng(1).uniform(-1, 1, (200, 1))
+    runs = []
+    for _ in range(2):
+        env = DropTestEnv(**RANDOM)
+        obs, _ = env.reset(seed=7)
+        trace = [obs]
+        for a in actions:
+            obs, reward, *_ = env.step(a)
+            trace.append(obs)
+            trace.append(np.float32(reward))
+        runs.append(np.concatenate([np.ravel(x) for x in trace]))
+    np.testing.assert_array_equal(runs[0], runs[1])
+    other = DropTestEnv(**RANDOM)
+    assert not np.array_equal(other.reset(seed=8)[0], DropTestEnv(**RANDOM).reset(seed=7)[0])
+
+
+def test_pickle_mid_episode_continues_identically():
+    env = DropTestEnv(**RANDOM)
+    env.reset(seed=3)
+    for _ in range(50):
+        env.step(np.array([0.3]))
+    twin = pickle.loads(pickle.dumps(env))
+    for a in np.linspace(-1, 1, 100):
+        one, two = env.step(np.array([a])), twin.step(np.array([a]))
+        np.testing.assert_array_equal(one[0], two[0])
+        assert one[1:4] == two[1:4]
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+def test_non_finite_action_raises_and_changes_nothing(bad):
+    env, twin = DropTestEnv(**RANDOM), DropTestEnv(**RANDOM)
+    for e in (env, twin):
+        e.reset(seed=5)
+        for _ in range(30):
+            e.step(np.array([0.2]))
+    before = {name: np.copy(value) for name, value in vars(env.core).items() if isinstance(value, np.ndarray)}
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.array([bad], dtype=np.float32))
+    for name, value in before.items():
+        np.testing.assert_array_equal(getattr(env.core, name), value, err_msg=name)
+    one, two = env.step(np.array([-0.4])), twin.step(np.array([-0.4]))
+    np.testing.assert_array_equal(one[0], two[0])
+    vector = DropTestVectorEnv(2)
+    vector.reset(seed=0)
+    state = vector.core.state.copy()
+    with pytest.raises(ValueError, match="finite"):
+        vector.step(np.array([[0.0], [bad]]))
+    np.testing.assert_array_equal(vector.core.state, state)
+
+
+def test_out_of_range_actions_are_clipped():
+    results = {}
+    for a in (1.0, 7.5, -1.0, -3.0):
+        env = DropTestEnv()
+        env.reset(seed=0)
+        for _ in range(40):
+            obs, reward, *_ = env.step(np.array([a]))
+        results[a] = (obs, reward, env.core.state.copy())
+    for x, y in ((7.5, 1.0), (-3.0, -1.0)):
+        np.testing.assert_array_equal(results[x][2], results[y][2])
+        assert results[x][1] == results[y][1]
+    assert results[1.0][0][5] > results[-1.0][0][5]
+
+
+@pytest.mark.parametrize(
+    ("options", "key"),
+    [
+        ({"mass": 4000.0}, "mass"),
+        ({"sink_rate": math.nan}, "sink_rate"),
+        ({"sink_rate": -1.0}, "sink_rate"),
+        ({"lift_ratio": 1.5}, "lift_ratio"),
+        ({"friction_coefficient": math.inf}, "friction_coefficient"),
+        ({"sprung_mass": 0.0}, "sprung_mass"),
+        ({"extended_pressure": 2.0e7}, "extended_pressure"),  # preload above the static load
+        ({"sink_rate": True}, "sink_rate"),
+    ],
+)
+def test_invalid_options_raise_naming_the_key(options, key):
+    env = DropTestEnv()
+    with pytest.raises(ValueError, match=key):
+        env.reset(seed=0, options=options)
+
+
+def test_valid_options_pin_the_episode():
+    env = DropTestEnv(**RANDOM)
+    pins = {"sink_rate": 3.0, "sprung_mass": 4000.0, "lift_ratio": 1.0, "friction_coefficient": 0.1}
+    env.reset(seed=0, options=pins | {"extended_pressure": 5.2e6})
+    config = env.core.configs[0]
+    assert (config.drop.sink_rate, config.drop.sprung_mass, config.drop.lift_ratio) == (3.0, 4000.0, 1.0)
+    assert (config.strut.friction_coefficient, config.strut.extended_pressure) == (0.1, 5.2e6)
+    env.reset()
+    assert env.core.configs[0].drop.sink_rate != 3.0  # a pin lasts one episode
+
+
+def test_invalid_constructor_ranges():
+    with pytest.raises(ValueError, match="sink_rate_range"):
+        DropTestEnv(sink_rate_range=(3.0, 2.0))
+    with pytest.raises(ValueError, match="extended_pressure_scale_range"):
+        DropTestEnv(extended_pressure_scale_range=(1.0, 3.0))  # preload passes the static load
+    with pytest.raises(ValueError, match="lift_ratio_range"):
+        DropTestEnv(lift_ratio_range=(0.0, math.nan))
+
+
+@pytest.mark.parametrize(
+    "case",
+    [
+        # (config, constant area): open valve (bottoms and bounces), closed ideal valve, passive orifice
+        # with lift equal to the weight (terminates early: settled).
+        pytest.param("open", id="open"),
+        pytest.param("closed", id="closed-ideal-valve"),
+        pytest.param("far", id="far25-passive"),
+    ],
+)
+def test_episode_reproduces_simulate_drop_test(case):
+    strut = BASE.strut
+    if case == "open":
+        config = replace(BASE, strut=replace(strut, orifice_area=strut.orifice_area_max))
+        area = strut.orifice_area_max
+    elif case == "closed":
+        config = replace(BASE, strut=replace(strut, valve_time_constant=0.0))
+        area = strut.orifice_area_min
+    else:
+        config, area = presets.FAR25_LIMIT_DROP, presets.FAR25_LIMIT_DROP.strut.orifice_area
+    env = gym.make("gear_env/DropTest-v0", config=config)
+    total, steps, terminated, info = run_episode(env, constant_action(config, area))
+    assert terminated == (case == "far")
+    assert steps == 1500 or terminated
+    reference = simulate.drop_test(config, orifice=area, t_end=steps * config.time_step).metrics
+    got = info["metrics"]
+    assert got.keys() == reference.keys()
+    for name, value in reference.items():
+        if isinstance(value, bool):
+            assert got[name] == value, name
+        elif math.isnan(value):
+            assert math.isnan(got[name]), name
+        else:
+            assert got[name] == pytest.approx(value, rel=1e-9, abs=1e-12), name
+    penalty = 1.0 * got["bottomed"] + 0.5 * got["bounced"]
+    assert total == pytest.approx(-got["peak_ground_force_W"] - penalty, rel=1e-12)
+    assert (case == "open") == got["bottomed"]
+
+
+def test_settled_termination_of_passive_far_drop():
+    config = presets.FAR25_LIMIT_DROP
+    env = gym.make("gear_env/DropTest-v0", config=config)
+    _, steps, terminated, info = run_episode(env, constant_action(config, config.strut.orifice_area))
+    assert terminated and steps < 1500
+    assert info["metrics"]["settling_time"] <= steps * config.time_step - 0.1 + 1e-9
+    assert set(INFO_KEYS) <= info.keys()
+
+
+def test_non_finite_state_raises():
+    env = DropTestEnv()
+    env.reset(seed=0)
+    env.core.state[0, 1] = math.nan
+    with pytest.raises(FloatingPointError, match="v1=nan"):
+        env.step(np.array([0.0]))
+
+
+def _singles(n, max_steps, mode, scenario):
+    return SyncVectorEnv([lambda: TimeLimit(DropTestEnv(**scenario), max_steps) for _ in range(n)], autoreset_mode=mode)
+
+
+def _compare_metrics(got, expected):
+    # The single env can't see TimeLimit's truncation, so it reports metrics only where it terminates or
+    # reaches config.duration; the vector env (self-truncating) reports them on every ended episode.
+    if "metrics" in expected:
+        shared = expected["_metrics"]
+        assert got["_metrics"][shared].all()
+        np.testing.assert_allclose(
+            got["metrics"]["peak_ground_force"][shared], expected["metrics"]["peak_ground_force"][shared], rtol=1e-12
+        )
+
+
+def _compare_infos(got, expected, ended):
+    for key in INFO_KEYS:
+        np.testing.assert_allclose(got[key], expected[key], rtol=1e-12, atol=1e-12, err_msg=key)
+        np.testing.assert_array_equal(got["_" + key], expected["_" + key])
+    assert ("final_info" in got) == ("final_info" in expected)
+    if "final_info" in got:
+        np.testing.assert_array_equal(got["_final_info"], expected["_final_info"])
+        np.testing.assert_array_equal(got["_final_obs"], expected["_final_obs"])
+        for i in np.flatnonzero(got["_final_obs"]):
+            np.testing.assert_allclose(got["final_obs"][i], expected["final_obs"][i], rtol=1e-12, atol=1e-7)
+        for key in INFO_KEYS:
+            np.testing.assert_allclose(got["final_info"][key], expected["final_info"][key], rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(got["final_info"]["_metrics"], ended)
+        _compare_metrics(got["final_info"], expected["final_info"])
+    else:
+        np.testing.assert_array_equal(got.get("_metrics", np.zeros_like(ended)), ended)
+        _compare_metrics(got, expected)
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_vector_env_equals_single_envs_across_autoreset(mode):
+    n, max_steps = 4, 40
+    vector = DropTestVectorEnv(n, max_episode_steps=max_steps, autoreset_mode=mode, **RANDOM)
+    reference = _singles(n, max_steps, mode, RANDOM)
+    assert vector.metadata["autoreset_mode"] == mode
+    assert vector.single_observation_space == reference.single_observation_space
+    assert vector.observation_space == reference.observation_space
+    assert vector.action_space == reference.action_space
+    obs, info = vector.reset(seed=11)
+    ref_obs, ref_info = reference.reset(seed=11)
+    np.testing.assert_allclose(obs, ref_obs, rtol=1e-12, atol=0)
+    _compare_infos(info, ref_info, np.zeros(n, dtype=bool))
+    rng = np.random.default_rng(2)
+    ended = 0
+    for _ in range(130):  # three episodes each
+        actions = rng.uniform(-1.2, 1.2, (n, 1))
+        got, expected = vector.step(actions), reference.step(actions)
+        np.testing.assert_allclose(got[0], expected[0], rtol=1e-12, atol=1e-7)
+        np.testing.assert_allclose(got[1], expected[1], rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(got[2], expected[2])
+        np.testing.assert_array_equal(got[3], expected[3])
+        _compare_infos(got[4], expected[4], got[2] | got[3])
+        ended += int(np.sum(got[2] | got[3]))
+    assert ended >= 2 * n
+    assert vector.observation_space.contains(got[0])
+
+
+def test_vector_env_same_seed_as_singles_over_full_episode():
+    # The whole first episode of each member, up to its termination or the default truncation at 1500 steps.
+    n = 3
+    vector = DropTestVectorEnv(n, **RANDOM)
+    singles = [DropTestEnv(**RANDOM) for _ in range(n)]
+    obs, _ = vector.reset(seed=4)
+    for i, env in enumerate(singles):
+        np.testing.assert_array_equal(obs[i], env.reset(seed=4 + i)[0])
+    done = np.zeros(n, dtype=bool)
+    rng = np.random.default_rng(0)
+    while not done.all():
+        actions = rng.uniform(-1, 1, (n, 1))
+        obs, rewards, terminated, truncated, _ = vector.step(actions)
+        for i in np.flatnonzero(~done):
+            o, r, t, _, _ = singles[i].step(actions[i])
+            np.testing.assert_array_equal(obs[i], o)
+            assert rewards[i] == r and terminated[i] == t
+            done[i] = t or truncated[i]
+    assert vector.core.steps.max() <= 1500
+
+
+def test_vector_disabled_mode_requires_reset_mask():
+    vector = DropTestVectorEnv(2, max_episode_steps=3, autoreset_mode=AutoresetMode.DISABLED)
+    vector.reset(seed=0)
+    for _ in range(3):
+        *_, truncated, _ = vector.step(np.zeros((2, 1)))
+    assert truncated.all()
+    with pytest.raises(RuntimeError, match="reset_mask"):
+        vector.step(np.zeros((2, 1)))
+    _, info = vector.reset(options={"reset_mask": np.array([True, False])})
+    assert info["_time"].tolist() == [True, False]
+    vector.reset(options={"reset_mask": np.array([False, True])})
+    vector.step(np.zeros((2, 1)))
+
+
+settings.register_profile("env", deadline=None, max_examples=25, derandomize=True)
+
+
+@settings.get_profile("env")
+@given(
+    sink=hs.floats(0.0, 4.5),
+    mass=hs.floats(0.7, 1.3),
+    lift=hs.floats(0.0, 1.0),
+    friction=hs.floats(0.0, 0.3),
+    pressure=hs.floats(0.6, 1.3),
+    height=hs.floats(0.0, 0.3),
+    pattern=hs.lists(hs.floats(-3.0, 3.0), min_size=1, max_size=20),
+    hold=hs.integers(1, 30),
+)
+def test_random_configs_and_actions_stay_finite_and_in_space(
+    sink, mass, lift, friction, pressure, height, pattern, hold
+):
+    drop = replace(
+        BASE.drop, sink_rate=sink, sprung_mass=BASE.drop.sprung_mass * mass, lift_ratio=lift, drop_height=height
+    )
+    strut = replace(
+        BASE.strut, friction_coefficient=friction, extended_pressure=BASE.strut.extended_pressure * pressure
+    )
+    env = DropTestEnv(replace(BASE, drop=drop, strut=strut))
+    obs, _ = env.reset(seed=0)
+    assert env.observation_space.contains(obs)
+    for step in range(300):
+        obs, reward, terminated, truncated, info = env.step(np.array([pattern[(step // hold) % len(pattern)]]))
+        assert env.observation_space.contains(obs), obs
+        assert math.isfinite(reward) and reward <= 0.0
+        assert all(math.isfinite(info[key]) for key in INFO_KEYS)
+        if terminated:
+            break
+
+
+def test_rgb_array_frames():
+    env = DropTestEnv(render_mode="rgb_array")
+    env.reset(seed=0)
+    first = env.render()
+    assert first.shape == (400, 300, 3) and first.dtype == np.uint8
+    for _ in range(80):
+        env.step(np.array([-1.0]))
+    later = env.render()
+    assert later.shape == first.shape
+    assert np.count_nonzero(np.any(later != first, axis=-1)) > 100
+    with pytest.warns(UserWarning, match="render_mode"):
+        assert DropTestEnv().render() is None
+    vector = DropTestVectorEnv(2, render_mode="rgb_array")
+    vector.reset(seed=0)
+    frames = vector.render()
+    assert len(frames) == 2 and frames[0].shape == (400, 300, 3)

@@ -1,0 +1,64 @@
+"""Stable-Baselines3 trains on the native vector environment through the adapter."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode
+
+import gear_env  # noqa: F401  (registers the environments)
+
+pytest.importorskip("stable_baselines3")
+from stable_baselines3 import PPO  # noqa: E402
+from stable_baselines3.common.vec_env import VecMonitor  # noqa: E402
+
+from agents.vec_env import SB3VecEnv  # noqa: E402
+
+
+def _vec(num_envs=4, mode=AutoresetMode.SAME_STEP, **kwargs):
+    # A vector entry point takes its arguments as plain keyword arguments.
+    return gym.make_vec("gear_env/DropTest-v0", num_envs=num_envs, autoreset_mode=mode, **kwargs)
+
+
+def test_adapter_refuses_next_step_autoreset():
+    with pytest.raises(ValueError, match="SAME_STEP"):
+        SB3VecEnv(_vec(mode=AutoresetMode.NEXT_STEP))
+
+
+def test_adapter_reports_terminal_observation_and_metrics():
+    venv = SB3VecEnv(_vec(num_envs=3, max_episode_steps=40))
+    venv.seed(7)
+    obs = venv.reset()
+    assert obs.shape == (3, 8)
+    for _ in range(40):
+        obs, rewards, dones, infos = venv.step(np.zeros((3, 1), dtype=np.float32))
+        assert np.all(np.isfinite(obs))
+    # The 40-step limit ended every episode on the last step, by truncation.
+    assert dones.all()
+    for info in infos:
+        assert info["TimeLimit.truncated"]
+        assert info["terminal_observation"].shape == (8,)
+        assert "peak_ground_force" in info["metrics"]
+    # SAME_STEP: the returned observation is already the next episode's first one.
+    assert not np.allclose(obs, np.stack([info["terminal_observation"] for info in infos]))
+
+
+def test_seeding_through_the_adapter_is_reproducible():
+    def rollout():
+        venv = SB3VecEnv(_vec(num_envs=2, sink_rate_range=(2.0, 3.5)))
+        venv.seed(3)
+        first = venv.reset()
+        return first, venv.step(np.full((2, 1), 0.3, dtype=np.float32))[0]
+
+    for a, b in zip(rollout(), rollout(), strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_short_ppo_run_on_the_native_vector_env():
+    venv = VecMonitor(SB3VecEnv(_vec(num_envs=8, max_episode_steps=64)))
+    model = PPO("MlpPolicy", venv, n_steps=64, batch_size=128, n_epochs=2, seed=0, device="cpu")
+    model.learn(total_timesteps=2 * 8 * 64)
+    assert model.num_timesteps == 2 * 8 * 64
+    # Episodes finished and were recorded by the monitor.
+    assert len(model.ep_info_buffer) >= 8
+    action, _ = model.predict(venv.reset(), deterministic=True)
+    assert action.shape == (8, 1)
