@@ -8,10 +8,33 @@ works without a prior import.
 
 from gear_env import presets, units
 from gear_env.envs import register_envs
-from gear_env.params import DropParams, DropTestConfig, StrutParams, TireParams
+from gear_env.params import (
+    ActuatorParams,
+    ActuatorTestConfig,
+    DropParams,
+    DropTestConfig,
+    RetractionConfig,
+    RetractionGeometry,
+    RetractionLoads,
+    StrutParams,
+    TireParams,
+)
 
 __version__ = "0.1.0"
 
 register_envs()
 
-__all__ = ["DropParams", "DropTestConfig", "StrutParams", "TireParams", "presets", "units", "__version__"]
+__all__ = [
+    "ActuatorParams",
+    "ActuatorTestConfig",
+    "DropParams",
+    "DropTestConfig",
+    "RetractionConfig",
+    "RetractionGeometry",
+    "RetractionLoads",
+    "StrutParams",
+    "TireParams",
+    "presets",
+    "units",
+    "__version__",
+]

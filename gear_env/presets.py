@@ -7,7 +7,9 @@ Every preset is an ordinary frozen dataclass; derive variants with
 from dataclasses import replace
 
 from gear_env import units
+from gear_env.params.actuator import ActuatorTestConfig
 from gear_env.params.drop import DropParams, DropTestConfig
+from gear_env.params.retraction import RetractionConfig
 
 #: The paper's F-15-like drop test: 10 ft/s, no lift, from touchdown (MODEL.md section 3).
 F15_DROP_TEST = DropTestConfig()
@@ -17,3 +19,9 @@ FAR25_LIMIT_DROP = replace(F15_DROP_TEST, drop=DropParams(lift_ratio=1.0, sink_r
 
 #: FAR 25.723 reserve-energy drop: 12 ft/s with lift equal to the weight.
 FAR25_RESERVE_DROP = replace(F15_DROP_TEST, drop=DropParams(lift_ratio=1.0, sink_rate=units.from_ft_per_s(12.0)))
+
+#: The paper's stand-alone actuator test: 25 in, half-sine input, 8π s at dt = 0.027 s (MODEL.md section 5).
+PAPER_ACTUATOR_TEST = ActuatorTestConfig()
+
+#: The F-15-like nose-gear retraction: forward to the 95° up-lock in 7 s nominal, 80 m/s climb-out (MODEL.md section 6).
+F15_RETRACTION = RetractionConfig()

@@ -18,10 +18,12 @@ import numba
 import numpy as np
 
 from gear_env._jit import kernel, threaded_kernel
-from gear_env.physics import drop
+from gear_env.physics import actuator, drop, retraction
 
 DROP_TEST = 0
 LUMPED_MASS = 1
+ACTUATOR = 2
+RETRACTION = 3
 
 # |λ·h| per RK4 sub-step on the stiffest mode: well inside the 2.78 stability
 # limit, and where RK4 still damps that mode accurately.
@@ -40,6 +42,10 @@ def derivatives(model, state, params, command, out):
         drop.drop_derivatives(state, params, command, out)
     elif model == LUMPED_MASS:
         drop.lumped_derivatives(state, params, command, out)
+    elif model == ACTUATOR:
+        actuator.actuator_derivatives(state, params, command, out)
+    elif model == RETRACTION:
+        retraction.retraction_derivatives(state, params, command, out)
     else:
         raise ValueError("unknown model id")
 
@@ -51,6 +57,10 @@ def stiffness_rate(model, state, params, command):
         return drop.drop_stiffness_rate(state, params, command)
     elif model == LUMPED_MASS:
         return drop.lumped_stiffness_rate(state, params, command)
+    elif model == ACTUATOR:
+        return actuator.actuator_stiffness_rate(state, params, command)
+    elif model == RETRACTION:
+        return retraction.retraction_stiffness_rate(state, params, command)
     raise ValueError("unknown model id")
 
 
@@ -115,6 +125,7 @@ def _advance(model, state, params, command, dt, max_substep):
 # cost, the single environments), threaded over the batch for large ones.
 advance_serial = kernel(_advance)
 advance_threaded = threaded_kernel(_advance)
+
 
 def advance(model, state, params, command, dt, max_substep):
     """Advance a batch by one time step in place (see :func:`_advance`); threads for large batches."""

@@ -1,0 +1,522 @@
+"""Retraction of the F-15-like nose gear driven by the servo-hydraulic actuator (MODEL.md section 6).
+
+One degree of freedom: the leg angle ``θ`` (rad) about the trunnion, 0
+down-locked, ``θ_up`` up-locked, swinging forward (body axes ``x`` forward,
+``z`` up; see :mod:`gear_env.params.retraction`).  The actuator joins the
+airframe point ``A`` to the leg point ``B(θ)`` (both relative to the trunnion);
+its length is ``ℓ(θ) = |B(θ) − A|`` and its stroke ``y = ℓ(0) − ℓ(θ)``
+(retraction shortens it).  With ``F`` the piston force along the actuator,
+positive pulling (toward positive ``y``)::
+
+    (I + M_a·ℓ'²)·θ̈ + M_a·ℓ'·ℓ''·θ̇² = −F·ℓ' + τ_gravity + τ_drag + τ_hinge + τ_stop
+    F = c_y·P_L − B·ẏ − K·y − F_load,   ẏ = −ℓ'·θ̇
+    (V/K_B)·Ṗ_L = q(x, P_L) − L_leak·P_L − c_y·ẏ   (with the relief valve)
+
+(Lagrange's equation with the piston's kinetic energy ``½·M_a·ẏ²``; gravity on
+the piston is neglected.)  State (:data:`RETRACTION_STATE`): ``θ, θ̇, P_L`` and
+the energy absorbed so far (J): dissipated by leakage, valve, damping,
+friction, stop damping and the relief valve, minus the work the valve supplies
+and the air does, so that :func:`retraction_energy_residual` checks the energy
+balance.  Input: the servo signal ``x ∈ [−1, 1]``, or with ``force_input`` (see
+:func:`pack_retraction`) the piston force ``F`` itself (N, the constant-force
+or prescribed-force actuator; the hydraulics are then frozen).
+
+Parameters are packed in :data:`RETRACTION_LAYOUT`, which starts with
+:data:`gear_env.physics.actuator.ACTUATOR_LAYOUT`.  Kernels are element-wise.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+
+from gear_env import units
+from gear_env._jit import kernel
+from gear_env.params.retraction import RetractionConfig, RetractionGeometry
+from gear_env.physics import actuator as ac
+
+_R0 = len(ac.ACTUATOR_LAYOUT)
+RETRACTION_LAYOUT = ac.ACTUATOR_LAYOUT + (
+    "attach_x",  # airframe point relative to the trunnion (m)
+    "attach_z",
+    "leg_attach_distance",
+    "leg_attach_offset",
+    "rest_length",  # ℓ(0) (m)
+    "leg_inertia",  # about the trunnion, without the piston (kg·m²)
+    "first_moment",  # Σ m·d of the leg about the trunnion (kg·m)
+    "gravity",  # g·n (m/s²)
+    "pitch_attitude",
+    "airspeed",
+    "air_density",
+    "leg_drag_width",  # C_d·A_leg/span (m): drag per unit length per dynamic pressure
+    "drag_span",  # trunnion to axle (m)
+    "wheel_drag_area",  # C_d·A_wheel (m²)
+    "axle_distance",
+    "hinge_viscous",
+    "hinge_coulomb",
+    "hinge_cutoff_rate",
+    "up_lock_angle",
+    "stop_stiffness",
+    "stop_damping",
+    "force_input",  # 1.0: command[0] is the piston force (N); 0.0: the servo signal x
+)
+(
+    ATTACH_X,
+    ATTACH_Z,
+    LEG_ATTACH_DISTANCE,
+    LEG_ATTACH_OFFSET,
+    REST_LENGTH,
+    LEG_INERTIA,
+    FIRST_MOMENT,
+    GRAVITY,
+    PITCH_ATTITUDE,
+    AIRSPEED,
+    AIR_DENSITY,
+    LEG_DRAG_WIDTH,
+    DRAG_SPAN,
+    WHEEL_DRAG_AREA,
+    AXLE_DISTANCE,
+    HINGE_VISCOUS,
+    HINGE_COULOMB,
+    HINGE_CUTOFF_RATE,
+    UP_LOCK_ANGLE,
+    STOP_STIFFNESS,
+    STOP_DAMPING,
+    FORCE_INPUT,
+) = range(_R0, len(RETRACTION_LAYOUT))
+
+RETRACTION_STATE = ("angle", "angle_rate", "load_pressure", "absorbed_energy")
+THETA, OMEGA, PRESSURE, ABSORBED = range(len(RETRACTION_STATE))
+RETRACTION_INPUT = ("servo_input",)  # or "actuator_force" (N) with force_input
+
+# Gauss-Legendre points on [0, 1] for the drag along the leg (exact for the
+# cubic integrand when the cross flow keeps its sign).
+_GAUSS_R0, _GAUSS_R1, _GAUSS_R2 = 0.5 - 0.5 * 0.6**0.5, 0.5, 0.5 + 0.5 * 0.6**0.5
+_GAUSS_W0, _GAUSS_W1 = 5.0 / 18.0, 8.0 / 18.0
+
+
+class LegMassProperties(NamedTuple):
+    """Mass properties of the leg about the trunnion (SI)."""
+
+    mass: float  # kg
+    first_moment: float  # Σ m·d, kg·m (mass times centre-of-mass distance)
+    inertia: float  # kg·m²
+
+
+def rod_inertia(mass, start, end, outer_diameter, inner_diameter=0.0):
+    """Inertia (kg·m²) about the trunnion of a rod along the leg from ``start`` to ``end`` (m).
+
+    A circular tube (solid when ``inner_diameter`` is 0) about an axis
+    perpendicular to it: ``m·((r_o² + r_i²)/4 + L²/12) + m·d²`` with ``d`` the
+    distance of its middle from the trunnion.
+    """
+    length = end - start
+    middle = 0.5 * (start + end)
+    section = 0.25 * ((0.5 * outer_diameter) ** 2 + (0.5 * inner_diameter) ** 2)
+    return mass * (section + length**2 / 12.0 + middle**2)
+
+
+def leg_mass_properties(geometry: RetractionGeometry) -> LegMassProperties:
+    """Mass, first moment and inertia of the leg about the trunnion (without the actuator piston).
+
+    Strut tube from the trunnion down, solid piston below it to the axle, the
+    axle a solid rod parallel to the trunnion axis at the axle, the wheel a
+    uniform disc there.
+    """
+    g = geometry
+    strut_area = 0.25 * np.pi * (g.strut_outer_diameter**2 - g.strut_inner_diameter**2)
+    strut_mass = g.strut_density * strut_area * g.strut_length
+    piston_mass = g.piston_density * 0.25 * np.pi * g.piston_diameter**2 * g.piston_length
+    axle_mass = g.axle_density * 0.25 * np.pi * g.axle_diameter**2 * g.axle_length
+    r = g.axle_distance
+    inertia = (
+        rod_inertia(strut_mass, 0.0, g.strut_length, g.strut_outer_diameter, g.strut_inner_diameter)
+        + rod_inertia(piston_mass, g.strut_length, r, g.piston_diameter)
+        + axle_mass * (0.5 * (0.5 * g.axle_diameter) ** 2 + r**2)
+        + g.wheel_mass * (0.5 * g.wheel_radius**2 + r**2)
+    )
+    first_moment = (
+        strut_mass * 0.5 * g.strut_length
+        + piston_mass * (g.strut_length + 0.5 * g.piston_length)
+        + (axle_mass + g.wheel_mass) * r
+    )
+    return LegMassProperties(strut_mass + piston_mass + axle_mass + g.wheel_mass, first_moment, inertia)
+
+
+def pack_retraction(config: RetractionConfig, force_input: bool = False) -> np.ndarray:
+    """The retraction's parameters as a float64 vector in :data:`RETRACTION_LAYOUT` order.
+
+    ``force_input=True`` makes the command the piston force (N) instead of the
+    servo signal.
+    """
+    g, loads = config.geometry, config.loads
+    ax = g.airframe_attach_x - g.trunnion_x
+    az = g.airframe_attach_z - g.trunnion_z
+    rest = float(actuator_length(0.0, ax, az, g.leg_attach_distance, g.leg_attach_offset))
+    legs = leg_mass_properties(g)
+    span = g.axle_distance
+    tail = {
+        "attach_x": ax,
+        "attach_z": az,
+        "leg_attach_distance": g.leg_attach_distance,
+        "leg_attach_offset": g.leg_attach_offset,
+        "rest_length": rest,
+        "leg_inertia": legs.inertia,
+        "first_moment": legs.first_moment,
+        "gravity": units.STANDARD_GRAVITY * loads.load_factor,
+        "pitch_attitude": loads.pitch_attitude,
+        "airspeed": loads.airspeed,
+        "air_density": loads.air_density,
+        "leg_drag_width": loads.leg_drag_coefficient * loads.leg_frontal_area / span,
+        "drag_span": span,
+        "wheel_drag_area": loads.wheel_drag_coefficient * loads.wheel_frontal_area,
+        "axle_distance": span,
+        "hinge_viscous": loads.hinge_viscous,
+        "hinge_coulomb": loads.hinge_coulomb,
+        "hinge_cutoff_rate": loads.hinge_cutoff_rate,
+        "up_lock_angle": g.up_lock_angle,
+        "stop_stiffness": g.stop_stiffness,
+        "stop_damping": g.stop_damping,
+        "force_input": 1.0 if force_input else 0.0,
+    }
+    names = RETRACTION_LAYOUT[_R0:]
+    return np.concatenate([ac.pack_actuator(config.actuator), np.array([tail[name] for name in names])])
+
+
+# --- kinematics -------------------------------------------------------------
+
+
+@kernel
+def leg_point(theta, distance, offset):
+    """Position ``(x, z)`` (m, from the trunnion) of the leg point ``distance`` along and ``offset`` normal."""
+    s = np.sin(theta)
+    c = np.cos(theta)
+    return distance * s + offset * c, -distance * c + offset * s
+
+
+@kernel
+def actuator_length(theta, attach_x, attach_z, distance, offset):
+    """``ℓ(θ) = |B(θ) − A|`` (m)."""
+    bx, bz = leg_point(theta, distance, offset)
+    return np.sqrt((bx - attach_x) ** 2 + (bz - attach_z) ** 2)
+
+
+@kernel
+def actuator_length_rate(theta, attach_x, attach_z, distance, offset):
+    """``dℓ/dθ = −A·B'(θ)/ℓ`` (m/rad), closed form (``B·B' = 0`` for a rotation)."""
+    s = np.sin(theta)
+    c = np.cos(theta)
+    dbx = distance * c - offset * s
+    dbz = distance * s + offset * c
+    return -(attach_x * dbx + attach_z * dbz) / actuator_length(theta, attach_x, attach_z, distance, offset)
+
+
+@kernel
+def actuator_length_second(theta, attach_x, attach_z, distance, offset):
+    """``d²ℓ/dθ² = (A·B − ℓ'²)/ℓ`` (m/rad²), from differentiating ``ℓ·ℓ' = −A·B'`` (``B'' = −B``)."""
+    bx, bz = leg_point(theta, distance, offset)
+    length = actuator_length(theta, attach_x, attach_z, distance, offset)
+    rate = actuator_length_rate(theta, attach_x, attach_z, distance, offset)
+    return (attach_x * bx + attach_z * bz - rate**2) / length
+
+
+@kernel
+def linkage(theta, params):
+    """``(ℓ, ℓ', ℓ'')`` of the packed parameters' linkage at ``θ``."""
+    ax = params[..., ATTACH_X]
+    az = params[..., ATTACH_Z]
+    a = params[..., LEG_ATTACH_DISTANCE]
+    n = params[..., LEG_ATTACH_OFFSET]
+    return (
+        actuator_length(theta, ax, az, a, n),
+        actuator_length_rate(theta, ax, az, a, n),
+        actuator_length_second(theta, ax, az, a, n),
+    )
+
+
+# --- loads ------------------------------------------------------------------
+
+
+@kernel
+def gravity_torque(theta, first_moment, gravity, pitch_attitude):
+    """``−m·d·g·n·sin(θ + γ)`` (N·m): gravity, turned aft by the nose-up pitch, resists a forward swing."""
+    return -first_moment * gravity * np.sin(theta + pitch_attitude)
+
+
+@kernel
+def gravity_energy(theta, first_moment, gravity, pitch_attitude):
+    """Potential of :func:`gravity_torque`, ``−m·d·g·n·cos(θ + γ)`` (J)."""
+    return -first_moment * gravity * np.cos(theta + pitch_attitude)
+
+
+@kernel
+def leg_drag_torque(theta, theta_rate, airspeed, air_density, drag_width, span):
+    """Cross-flow drag on the leg about the trunnion (N·m).
+
+    The air moves aft at ``V`` past a leg point at radius ``r`` moving at
+    ``r·θ̇`` along ``(cos θ, sin θ)``; the normal component of the relative flow is
+    ``u = −V·cos θ − r·θ̇`` and the force per length ``½·ρ·C_d·D·|u|·u``.  Its
+    moment ``∫ r·½ρ·C_d·D·|u|·u dr`` over the span by 3-point Gauss-Legendre.
+    """
+    normal_wind = -airspeed * np.cos(theta)
+    r0 = _GAUSS_R0 * span
+    r1 = _GAUSS_R1 * span
+    r2 = _GAUSS_R2 * span
+    u0 = normal_wind - r0 * theta_rate
+    u1 = normal_wind - r1 * theta_rate
+    u2 = normal_wind - r2 * theta_rate
+    torque = span * (
+        _GAUSS_W0 * r0 * np.abs(u0) * u0 + _GAUSS_W1 * r1 * np.abs(u1) * u1 + _GAUSS_W0 * r2 * np.abs(u2) * u2
+    )
+    return 0.5 * air_density * drag_width * torque
+
+
+@kernel
+def wheel_drag_torque(theta, theta_rate, airspeed, air_density, drag_area, axle_distance):
+    """Drag of the wheel at the axle (N·m): ``R·½ρ·C_dA·|v|·(v·t̂)`` with ``v`` the relative wind there."""
+    c = np.cos(theta)
+    s = np.sin(theta)
+    vx = -airspeed - axle_distance * theta_rate * c
+    vz = -axle_distance * theta_rate * s
+    speed = np.sqrt(vx**2 + vz**2)
+    return axle_distance * 0.5 * air_density * drag_area * speed * (vx * c + vz * s)
+
+
+@kernel
+def hinge_friction_torque(theta_rate, viscous, coulomb, cutoff_rate):
+    """Viscous plus Coulomb hinge friction, the Coulomb part viscous below ``cutoff_rate`` (N·m)."""
+    return -viscous * theta_rate - coulomb * np.minimum(1.0, np.maximum(-1.0, theta_rate / cutoff_rate))
+
+
+@kernel
+def stop_torques(theta, theta_rate, up_lock_angle, stiffness, damping):
+    """``(τ_stop, τ_spring)`` of the down-lock (``θ < 0``) and up-lock (``θ > θ_up``) stops (N·m).
+
+    Stiff spring-dampers that only push back, like the strut's end stops;
+    ``τ_spring`` is the spring part alone, for the energy balance.
+    """
+    below = theta < 0.0
+    above = theta > up_lock_angle
+    down = -np.minimum(0.0, stiffness * theta + damping * theta_rate) * below
+    up = -np.maximum(0.0, stiffness * (theta - up_lock_angle) + damping * theta_rate) * above
+    spring = -stiffness * theta * below - stiffness * (theta - up_lock_angle) * above
+    return down + up, spring
+
+
+@kernel
+def retraction_loads(theta, theta_rate, params):
+    """``(τ_gravity, τ_drag, τ_hinge, τ_stop, τ_stop_spring)`` on the leg (N·m); drag of leg and wheel summed."""
+    gravity = gravity_torque(theta, params[..., FIRST_MOMENT], params[..., GRAVITY], params[..., PITCH_ATTITUDE])
+    drag = leg_drag_torque(
+        theta,
+        theta_rate,
+        params[..., AIRSPEED],
+        params[..., AIR_DENSITY],
+        params[..., LEG_DRAG_WIDTH],
+        params[..., DRAG_SPAN],
+    ) + wheel_drag_torque(
+        theta,
+        theta_rate,
+        params[..., AIRSPEED],
+        params[..., AIR_DENSITY],
+        params[..., WHEEL_DRAG_AREA],
+        params[..., AXLE_DISTANCE],
+    )
+    hinge = hinge_friction_torque(
+        theta_rate, params[..., HINGE_VISCOUS], params[..., HINGE_COULOMB], params[..., HINGE_CUTOFF_RATE]
+    )
+    stop, spring = stop_torques(
+        theta, theta_rate, params[..., UP_LOCK_ANGLE], params[..., STOP_STIFFNESS], params[..., STOP_DAMPING]
+    )
+    return gravity, drag, hinge, stop, spring
+
+
+# --- coupled dynamics -------------------------------------------------------
+
+
+@kernel
+def actuator_force(state, params, command):
+    """``(F, y, ẏ)``: the piston force along the actuator (N, positive pulling), stroke (m) and its rate (m/s)."""
+    theta = state[..., THETA]
+    length, rate, second = linkage(theta, params)
+    stroke = params[..., REST_LENGTH] - length
+    stroke_rate = -rate * state[..., OMEGA]
+    hydraulic = ac.piston_force(stroke, stroke_rate, state[..., PRESSURE], params)
+    forced = params[..., FORCE_INPUT]
+    return forced * command[..., 0] + (1.0 - forced) * hydraulic, stroke, stroke_rate
+
+
+@kernel
+def retraction_derivatives(state, params, command, out):
+    """Write ``d(state)/dt`` of the coupled actuator and leg into ``out``."""
+    theta = state[..., THETA]
+    omega = state[..., OMEGA]
+    pressure = state[..., PRESSURE]
+    length, rate, second = linkage(theta, params)
+    force, stroke, stroke_rate = actuator_force(state, params, command)
+    gravity, drag, hinge, stop, spring = retraction_loads(theta, omega, params)
+    piston = params[..., ac.MASS]
+    inertia = params[..., LEG_INERTIA] + piston * rate**2
+    out[..., THETA] = omega
+    out[..., OMEGA] = (-force * rate + gravity + drag + hinge + stop - piston * rate * second * omega**2) / inertia
+    hydraulic = 1.0 - params[..., FORCE_INPUT]
+    x = ac.clamp_input(command[..., 0])
+    pressure_rate, q, relief = ac.pressure_flows(x, pressure, stroke_rate, params)
+    out[..., PRESSURE] = hydraulic * pressure_rate
+    # Energy leaving the system: dissipation minus the work of valve, air and a prescribed force.
+    losses = (
+        params[..., ac.DAMPING] * stroke_rate**2
+        + params[..., ac.LEAKAGE_COEFFICIENT] * pressure**2
+        + pressure * relief
+        - pressure * q
+    )
+    out[..., ABSORBED] = (
+        -(drag + hinge + stop - spring) * omega
+        + hydraulic * losses
+        - params[..., FORCE_INPUT] * command[..., 0] * stroke_rate
+    )
+
+
+@kernel
+def retraction_stiffness_rate(state, params, command):
+    """Fastest rate (1/s) of the coupled model, a sum of bounds, for the integrator's sub-steps.
+
+    The oil column on the leg's inertia ``√((K_B·c_y²/V + K)·ℓ'²/I_eff)``, the
+    stops ``√(k/I_eff) + c/I_eff``, hinge, drag and piston damping, and the
+    pressure's own decay and relief-valve rates.
+    """
+    theta = state[..., THETA]
+    omega = state[..., OMEGA]
+    length, rate, second = linkage(theta, params)
+    inertia = params[..., LEG_INERTIA] + params[..., ac.MASS] * rate**2
+    hydraulic = 1.0 - params[..., FORCE_INPUT]
+    oil = params[..., ac.BULK_MODULUS] * params[..., ac.PISTON_AREA] ** 2 / params[..., ac.CHAMBER_VOLUME]
+    column = np.sqrt(hydraulic * (oil + params[..., ac.LOAD_STIFFNESS]) * rate**2 / inertia)
+    stops = np.sqrt(params[..., STOP_STIFFNESS] / inertia) + params[..., STOP_DAMPING] / inertia
+    span = params[..., DRAG_SPAN]
+    wind = np.abs(params[..., AIRSPEED]) + span * np.abs(omega)
+    drag = (
+        params[..., AIR_DENSITY]
+        * wind
+        * (params[..., LEG_DRAG_WIDTH] * span**3 / 3.0 + params[..., WHEEL_DRAG_AREA] * params[..., AXLE_DISTANCE] ** 2)
+    )
+    hinge = params[..., HINGE_VISCOUS] + params[..., HINGE_COULOMB] / params[..., HINGE_CUTOFF_RATE]
+    damping = (hinge + drag + params[..., ac.DAMPING] * rate**2) / inertia
+    x = ac.clamp_input(command[..., 0])
+    pressure = hydraulic * ac.hydraulic_rates(x, state[..., PRESSURE], -rate * omega, params)
+    return column + stops + damping + pressure
+
+
+# --- Python helpers ---------------------------------------------------------
+
+
+def retraction_initial_state(config: RetractionConfig, params=None) -> np.ndarray:
+    """At rest on the down-lock with no load pressure: ``θ`` where the stop balances gravity and drag.
+
+    Fixed-point iteration of ``k_stop·θ = τ_gravity(θ) + τ_drag(θ)`` (the stop
+    holds only ``θ ≤ 0``; a load pushing the leg up starts it from 0).
+    """
+    params = pack_retraction(config) if params is None else params
+    theta = 0.0
+    for _ in range(4):
+        gravity, drag, hinge, stop, spring = retraction_loads(theta, 0.0, params)
+        theta = min(0.0, float(gravity + drag) / config.geometry.stop_stiffness)
+    state = np.zeros(len(RETRACTION_STATE))
+    state[THETA] = theta
+    return state
+
+
+def retraction_energy(state, params) -> np.ndarray:
+    """Stored energy plus absorbed energy (J) of retraction states (any leading axes).
+
+    Kinetic ``½·(I + M_a·ℓ'²)·θ̇²``, gravity, oil column ``V/(2·K_B)·P_L²``, load
+    spring and load force ``½·K·y² + F_load·y``, stop springs, and the absorbed
+    energy state: constant for exact integration.
+    """
+    state = np.asarray(state, dtype=float)
+    params = np.asarray(params, dtype=float)
+    theta = state[..., THETA]
+    length, rate, second = linkage(theta, params)
+    inertia = params[..., LEG_INERTIA] + params[..., ac.MASS] * rate**2
+    kinetic = 0.5 * inertia * state[..., OMEGA] ** 2
+    potential = gravity_energy(theta, params[..., FIRST_MOMENT], params[..., GRAVITY], params[..., PITCH_ATTITUDE])
+    oil = 0.5 * params[..., ac.CHAMBER_VOLUME] / params[..., ac.BULK_MODULUS] * state[..., PRESSURE] ** 2
+    stroke = params[..., REST_LENGTH] - length
+    spring = 0.5 * params[..., ac.LOAD_STIFFNESS] * stroke**2 + params[..., ac.LOAD_FORCE] * stroke
+    k = params[..., STOP_STIFFNESS]
+    stops = 0.5 * k * (np.minimum(theta, 0.0) ** 2 + np.maximum(theta - params[..., UP_LOCK_ANGLE], 0.0) ** 2)
+    return kinetic + potential + oil + spring + stops + state[..., ABSORBED]
+
+
+def retraction_energy_residual(state, params) -> np.ndarray:
+    """:func:`retraction_energy` minus its value at the first entry along axis 0 (J)."""
+    energy = retraction_energy(state, params)
+    return energy - energy[0]
+
+
+def _angle_at_length(length_target, params, up_lock_angle):
+    """``θ`` in ``[0, θ_up]`` with ``ℓ(θ) = length_target`` by bisection (``ℓ`` decreases strictly there)."""
+    target = np.asarray(length_target, dtype=float)
+    low = np.zeros_like(target)
+    high = np.full_like(target, up_lock_angle)
+    for _ in range(60):
+        middle = 0.5 * (low + high)
+        length, _, _ = linkage(middle, params)
+        longer = length > target
+        low = np.where(longer, middle, low)
+        high = np.where(longer, high, middle)
+    return 0.5 * (low + high)
+
+
+def constant_velocity_retraction(config: RetractionConfig, time) -> dict:
+    """The paper's experiment: the actuator shortens at constant speed from ``ℓ(0)`` to ``ℓ(θ_up)`` in ``nominal_time``.
+
+    Inverse dynamics at each ``time`` (s, clipped to ``[0, nominal_time]``):
+    ``θ`` from ``ℓ(θ) = ℓ(0) − v·t``, ``θ̇ = −v/ℓ'``, ``θ̈ = −v²·ℓ''/ℓ'³``, and the
+    actuator force ``F = (I·θ̈ − τ_gravity − τ_drag − τ_hinge)/(−ℓ')`` (N) with the
+    leg's inertia; the piston, moving at constant speed, needs no force.
+    Returns arrays ``time, angle, angle_rate, angle_acceleration, stroke,
+    stroke_rate, actuator_force, gravity_torque, drag_torque, hinge_torque``.
+    """
+    params = pack_retraction(config)
+    time = np.clip(np.asarray(time, dtype=float), 0.0, config.nominal_time)
+    rest = params[REST_LENGTH]
+    final_length, _, _ = linkage(config.geometry.up_lock_angle, params)
+    speed = (rest - float(final_length)) / config.nominal_time
+    stroke = speed * time
+    theta = _angle_at_length(rest - stroke, params, config.geometry.up_lock_angle)
+    length, rate, second = linkage(theta, params)
+    theta_rate = -speed / rate
+    theta_acceleration = -(speed**2) * second / rate**3
+    gravity, drag, hinge, stop, spring = retraction_loads(theta, theta_rate, params)
+    force = (params[LEG_INERTIA] * theta_acceleration - gravity - drag - hinge) / (-rate)
+    return {
+        "time": time,
+        "angle": theta,
+        "angle_rate": theta_rate,
+        "angle_acceleration": theta_acceleration,
+        "stroke": stroke,
+        "stroke_rate": np.full_like(time, speed),
+        "actuator_force": force,
+        "gravity_torque": gravity,
+        "drag_torque": drag,
+        "hinge_torque": hinge,
+    }
+
+
+def reference_path(config: RetractionConfig, n_points: int = 201):
+    """The force-displacement path to track, ``(stroke, force)`` arrays (m, N).
+
+    ``config.reference_table`` when given (a measured path), else the
+    constant-velocity retraction over the nominal time sampled at ``n_points``.
+    """
+    if config.reference_table is not None:
+        stroke, force = (np.asarray(column, dtype=float) for column in config.reference_table)
+        return stroke, force
+    path = constant_velocity_retraction(config, np.linspace(0.0, config.nominal_time, n_points))
+    return path["stroke"], path["actuator_force"]
+
+
+def reference_force(config: RetractionConfig, stroke, n_points: int = 201):
+    """``F_ref(y)`` (N) at ``stroke`` (m), linear interpolation of :func:`reference_path`."""
+    path_stroke, path_force = reference_path(config, n_points)
+    return np.interp(stroke, path_stroke, path_force)
