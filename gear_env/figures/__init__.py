@@ -1,0 +1,22 @@
+"""Figures that reproduce the paper, drawn with matplotlib (Agg) from the simulation API.
+
+- :mod:`gear_env.figures.strut`: the strut and drop-test figures (paper Figs. 10, 11,
+  13–18 and 21–26), in the paper's units (lbf, in, psi, s).
+- :mod:`gear_env.figures.retraction`: the actuator and nose-gear retraction figures.
+
+``python -m gear_env.figures [--out DIR]`` (or the console script
+``gear-env-figures``) writes them all as PNG; :func:`write_all` does the same
+from Python.
+"""
+
+from pathlib import Path
+
+from gear_env.figures import retraction, strut
+
+__all__ = ["retraction", "strut", "write_all"]
+
+
+def write_all(out_dir: Path) -> list[Path]:
+    """Write every figure (strut, drop test, retraction) into ``out_dir``; return the PNG paths."""
+    out_dir = Path(out_dir)
+    return strut.write_all(out_dir) + retraction.write_all(out_dir)
