@@ -14,7 +14,16 @@ Measured:
   calling the same derivative kernel;
 * 4,096 drops with randomized sink rates and masses integrated as one batch by
   the core (:func:`gear_env.physics.integrate.trajectory`) against one drop
-  integrated by the same function.
+  integrated by the same function;
+* the environments (:func:`gear_env.envs.speed.env_speed`): single-environment
+  steps per second next to Gymnasium's ``Pendulum-v1`` in the same run, and
+  vector env-steps per second at several batch sizes.
+
+Why the batch is not hundreds of times faster per drop than a single drop:
+the single drop runs in the same compiled integrator as the batch (that is
+what makes it 8 times faster than ``solve_ivp`` and the single environment
+as fast as Pendulum), so there is no interpreter overhead left for batching to
+amortize; the batch gains what threading over the cores gives.
 """
 
 import argparse
@@ -110,11 +119,16 @@ def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="speed.json", help="JSON file to write (default: speed.json)")
     parser.add_argument("--batch", type=int, default=4096, help="drops in the batch (default: 4096)")
+    parser.add_argument("--no-envs", action="store_true", help="skip the environment measurements")
     args = parser.parse_args(argv)
     results = {
         "machine": {"cpus": os.cpu_count(), "python": platform.python_version(), "processor": platform.machine()},
         "drop_test": drop_speed(args.batch),
     }
+    if not args.no_envs:
+        from gear_env.envs.speed import env_speed
+
+        results["environments"] = env_speed()
     for section, values in results.items():
         print(f"[{section}]")
         for name, value in values.items():

@@ -7,7 +7,7 @@ from gear_env import speed
 
 def test_speed_benchmark_writes_its_figures(tmp_path, capsys):
     out = tmp_path / "speed.json"
-    results = speed.main(["--batch", "8", "--out", str(out)])
+    results = speed.main(["--batch", "8", "--no-envs", "--out", str(out)])
     written = json.loads(out.read_text())
     assert written == json.loads(json.dumps(results))
     drop = written["drop_test"]
