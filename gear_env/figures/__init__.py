@@ -11,7 +11,8 @@ from Python.
 
 from pathlib import Path
 
-from gear_env.figures import retraction, strut
+# _output first: it selects the Agg backend before pyplot is imported.
+from gear_env.figures import _output, retraction, strut  # noqa: F401
 
 __all__ = ["retraction", "strut", "write_all"]
 

@@ -10,20 +10,16 @@ writes them all.
 from functools import lru_cache
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.ticker import StrMethodFormatter
 
-matplotlib.use("Agg")
+from gear_env import presets, units
+from gear_env.figures._output import save
+from gear_env.physics import retraction as rt
+from gear_env.simulate.retraction import HALF_SINE_END, actuator_test, retraction
+from gear_env.simulate.trajectory import Trajectory
 
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.ticker import StrMethodFormatter  # noqa: E402
-
-from gear_env import presets, units  # noqa: E402
-from gear_env.physics import retraction as rt  # noqa: E402
-from gear_env.simulate.retraction import HALF_SINE_END, actuator_test, retraction  # noqa: E402
-from gear_env.simulate.trajectory import Trajectory  # noqa: E402
-
-_DPI = 150
 _THOUSANDS = StrMethodFormatter("{x:,.0f}")
 _MODEL_STYLE = {
     "simple": {"color": "tab:gray", "label": "simple model"},
@@ -44,15 +40,6 @@ def actuator_trajectory(model: str) -> Trajectory:
 def retraction_trajectory(mode: str) -> Trajectory:
     """The F-15-like retraction (``presets.F15_RETRACTION``) in ``mode``, simulated once."""
     return retraction(presets.F15_RETRACTION, mode=mode)
-
-
-def _save(fig, out_dir: Path, name: str) -> Path:
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    path = out_dir / name
-    fig.savefig(path, dpi=_DPI)
-    plt.close(fig)
-    return path
 
 
 def _input_axes(ax, trajectory: Trajectory) -> None:
@@ -107,7 +94,7 @@ def fig01_retraction_geometry(out_dir: Path) -> Path:
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
-    return _save(fig, out_dir, "fig01_retraction_geometry.png")
+    return save(fig, out_dir, "fig01_retraction_geometry.png")
 
 
 def fig02_retraction_force(out_dir: Path) -> Path:
@@ -153,7 +140,7 @@ def fig02_retraction_force(out_dir: Path) -> Path:
         ax.legend(loc=where, fontsize=8)
     fig.suptitle("Nose-gear retraction: actuator force evolution")
     fig.tight_layout()
-    return _save(fig, out_dir, "fig02_retraction_force.png")
+    return save(fig, out_dir, "fig02_retraction_force.png")
 
 
 # --------------------------------------------------------------------------- Figs. 5–9
@@ -172,7 +159,7 @@ def fig05_06_actuator_simple(out_dir: Path) -> Path:
     _input_axes(ax_x, simple)
     ax_x.set_title("Input signal")
     fig.tight_layout()
-    return _save(fig, out_dir, "fig05_06_actuator_simple.png")
+    return save(fig, out_dir, "fig05_06_actuator_simple.png")
 
 
 def fig07_08_actuator_compressible(out_dir: Path) -> Path:
@@ -196,7 +183,7 @@ def fig07_08_actuator_compressible(out_dir: Path) -> Path:
     _input_axes(ax_x, full)
     ax_x.set_title("Input signal")
     fig.tight_layout()
-    return _save(fig, out_dir, "fig07_08_actuator_compressible.png")
+    return save(fig, out_dir, "fig07_08_actuator_compressible.png")
 
 
 def fig09_actuator_pressure(out_dir: Path) -> Path:
@@ -212,7 +199,7 @@ def fig09_actuator_pressure(out_dir: Path) -> Path:
     ax.grid(alpha=0.3)
     ax.legend(loc="upper right")
     fig.tight_layout()
-    return _save(fig, out_dir, "fig09_actuator_pressure.png")
+    return save(fig, out_dir, "fig09_actuator_pressure.png")
 
 
 FIGURES = (

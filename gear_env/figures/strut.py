@@ -10,18 +10,15 @@ returns its path; :func:`write_all` writes them all.
 from functools import lru_cache
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.ticker import StrMethodFormatter
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.ticker import StrMethodFormatter  # noqa: E402
-
-from gear_env import metrics, presets, simulate, units  # noqa: E402
-from gear_env.params.strut import StrutParams  # noqa: E402
-from gear_env.physics.strut import gas_force  # noqa: E402
-from gear_env.simulate.trajectory import Trajectory  # noqa: E402
+from gear_env import metrics, presets, simulate, units
+from gear_env.figures._output import save
+from gear_env.params.strut import StrutParams
+from gear_env.physics.strut import gas_force
+from gear_env.simulate.trajectory import Trajectory
 
 #: The paper's sizing: static load and static pressure (MODEL.md section 1).
 STATIC_LOAD_LBF = 10_000.0
@@ -34,7 +31,6 @@ DROP_DURATION = 1.8
 #: Stroke rates of the constant-velocity figure (in/s); the components are shown at the middle one.
 CONSTANT_VELOCITY_RATES_IN_S = (12.0, 60.0, 120.0)
 
-_DPI = 150
 _THOUSANDS = StrMethodFormatter("{x:,.0f}")
 _FRICTION_STYLE = {"single": {"color": "tab:red", "label": "single (Coulomb) friction"}}
 _FRICTION_STYLE["dual"] = {"color": "tab:blue", "label": "dual (Coulomb + viscous) friction"}
@@ -61,15 +57,6 @@ def lumped_trajectory(friction_model: str) -> Trajectory:
 
 
 # --------------------------------------------------------------------------- helpers
-
-
-def _save(fig, out_dir: Path, name: str) -> Path:
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    path = out_dir / name
-    fig.savefig(path, dpi=_DPI)
-    plt.close(fig)
-    return path
 
 
 def _thousands(ax, which: str = "y") -> None:
@@ -146,7 +133,7 @@ def fig10_spring_force(out_dir: Path) -> Path:
     ax.set_title("Fig. 10 \u2014 spring force\u2013deflection")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", fontsize=9)
-    return _save(fig, out_dir, "fig10_spring_force.png")
+    return save(fig, out_dir, "fig10_spring_force.png")
 
 
 # --------------------------------------------------------------------------- Fig. 11
@@ -192,7 +179,7 @@ def fig11_constant_velocity(out_dir: Path) -> Path:
         f"Fig. 11 \u2014 constant-velocity compression (orifice {units.to_in2(strut.orifice_area):.3f} in\u00b2, "
         f"n = {strut.polytropic_exponent:g}, \u03bc_f = {strut.friction_coefficient:g})"
     )
-    return _save(fig, out_dir, "fig11_constant_velocity.png")
+    return save(fig, out_dir, "fig11_constant_velocity.png")
 
 
 # --------------------------------------------------------------------------- Figs. 13–18
@@ -261,7 +248,7 @@ def fig13_18_lumped_mass(out_dir: Path) -> Path:
         "Figs. 13\u201318 \u2014 test two: 10,000 lb lumped mass on the strut, base fixed, started at 10 ft/s "
         "(120 in/s), gravity, no lift"
     )
-    return _save(fig, out_dir, "fig13_18_lumped_mass.png")
+    return save(fig, out_dir, "fig13_18_lumped_mass.png")
 
 
 # --------------------------------------------------------------------------- Figs. 21–26 (drop test)
@@ -336,7 +323,7 @@ def fig21_drop_force_stroke(out_dir: Path) -> Path:
     ax.set_title("Fig. 21 \u2014 drop test force\u2013stroke (10 ft/s, no lift, fixed orifice)")
     ax.grid(alpha=0.3)
     fig.legend(loc="outside lower center", ncol=2, fontsize=8.5)
-    return _save(fig, out_dir, "fig21_drop_force_stroke.png")
+    return save(fig, out_dir, "fig21_drop_force_stroke.png")
 
 
 def _drop_time_axes(title: str, ylabel: str):
@@ -368,7 +355,7 @@ def fig22_drop_stroke(out_dir: Path) -> Path:
     ax.axhline(static_in, color="k", ls="--", lw=0.9, label=f"static stroke {static_in:.2f} in (n = 1.1)")
     ax.set_ylim(-0.5, units.to_in(strut.max_stroke) + 1.5)
     ax.legend(fontsize=9, loc="lower right")
-    return _save(fig, out_dir, "fig22_drop_stroke.png")
+    return save(fig, out_dir, "fig22_drop_stroke.png")
 
 
 def fig23_drop_ground_force(out_dir: Path) -> Path:
@@ -389,7 +376,7 @@ def fig23_drop_ground_force(out_dir: Path) -> Path:
     ax.set_ylim(0.0, units.to_lbf(run.metrics["peak_ground_force"]) * 1.1)
     _thousands(ax)
     ax.legend(fontsize=9, loc="upper right")
-    return _save(fig, out_dir, "fig23_drop_ground_force.png")
+    return save(fig, out_dir, "fig23_drop_ground_force.png")
 
 
 def fig24_drop_ground_force_weight(out_dir: Path) -> Path:
@@ -420,7 +407,7 @@ def fig24_drop_ground_force_weight(out_dir: Path) -> Path:
         ax.axvline(settle, color="tab:green", lw=0.9, label=f"settled at {settle:.2f} s")
     ax.set_ylim(0.0, run.metrics["peak_ground_force_W"] * 1.1)
     ax.legend(fontsize=9, loc="upper right")
-    return _save(fig, out_dir, "fig24_drop_ground_force_weight.png")
+    return save(fig, out_dir, "fig24_drop_ground_force_weight.png")
 
 
 def fig25_drop_gas_pressure(out_dir: Path) -> Path:
@@ -434,7 +421,7 @@ def fig25_drop_gas_pressure(out_dir: Path) -> Path:
     ax.set_ylim(0.0, None)
     _thousands(ax)
     ax.legend(fontsize=9, loc="upper right")
-    return _save(fig, out_dir, "fig25_drop_gas_pressure.png")
+    return save(fig, out_dir, "fig25_drop_gas_pressure.png")
 
 
 def fig26_drop_pressure_ratio(out_dir: Path) -> Path:
@@ -456,7 +443,7 @@ def fig26_drop_pressure_ratio(out_dir: Path) -> Path:
     ax.axhline(extended, color="k", ls="-.", lw=0.9, label=f"{extended:g} (fully extended)")
     ax.set_ylim(0.0, None)
     ax.legend(fontsize=9, loc="upper right")
-    return _save(fig, out_dir, "fig26_drop_pressure_ratio.png")
+    return save(fig, out_dir, "fig26_drop_pressure_ratio.png")
 
 
 FIGURES = (
