@@ -205,14 +205,14 @@ def test_schedule_is_clipped_to_the_valve_range():
     mass_scale=st_.floats(0.6, 1.4),
     lift_ratio=st_.floats(0.0, 1.0),
     friction=st_.floats(0.0, 0.3),
-    friction_model=st_.sampled_from(["single", "dual"]),
     area_fraction=st_.floats(0.0, 1.0),
     height=st_.floats(0.0, 0.3),
 )
 def test_energy_balance_and_finiteness_for_random_admissible_drops(
-    sink_rate, mass_scale, lift_ratio, friction, friction_model, area_fraction, height
+    sink_rate, mass_scale, lift_ratio, friction, area_fraction, height
 ):
-    strut = replace(NOMINAL.strut, friction_coefficient=friction, friction_model=friction_model)
+    # The dual friction model: the single one is discontinuous, see the next test.
+    strut = replace(NOMINAL.strut, friction_coefficient=friction)
     drop = replace(
         NOMINAL.drop,
         sink_rate=sink_rate,
@@ -226,3 +226,22 @@ def test_energy_balance_and_finiteness_for_random_admissible_drops(
     assert all(np.all(np.isfinite(series)) for series in run.series.values())
     energy_scale = 0.5 * drop.total_mass * drop.touchdown_speed**2 + drop.weight * run.metrics["max_stroke"]
     assert np.max(np.abs(run["energy_residual"])) <= 0.005 * energy_scale
+
+
+def test_single_friction_energy_error_converges_at_first_order():
+    """Coulomb friction ``sign(ṡ)`` is discontinuous: once the strut sticks, fixed-step RK4
+    chatters across ``ṡ = 0`` and its energy error falls only linearly with the step.
+
+    (Found by the property test above: a light, slow drop on the smallest orifice with
+    μ = 0.25 sticks early and accumulates 0.6 % of its energy at the default step.)
+    """
+    strut = replace(NOMINAL.strut, friction_coefficient=0.25, friction_model="single")
+    drop = replace(NOMINAL.drop, sink_rate=1.0, sprung_mass=0.625 * NOMINAL.drop.sprung_mass)
+    errors = []
+    for max_substep in (5e-4, 1e-4):
+        config = replace(NOMINAL, strut=strut, drop=drop, max_substep=max_substep)
+        run = simulate.drop_test(config, orifice=strut.orifice_area_min, t_end=0.8)
+        errors.append(np.max(np.abs(run["energy_residual"])))
+    assert errors[0] / errors[1] == pytest.approx(5.0, rel=0.25)
+    dual = replace(NOMINAL, strut=replace(strut, friction_model="dual"), drop=drop)
+    assert np.max(np.abs(simulate.drop_test(dual, orifice=strut.orifice_area_min, t_end=0.8)["energy_residual"])) < 1e-3

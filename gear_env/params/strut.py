@@ -38,7 +38,9 @@ class StrutParams:
         friction_coefficient: seal friction ``μ_f`` as a fraction of the gas force.
         friction_cutoff_speed: ``v_c`` below which dual friction is viscous (m/s).
         friction_model: ``"single"`` (Coulomb) or ``"dual"`` (Coulomb above ``v_c``,
-            viscous below: the paper's better model).
+            viscous below: the paper's better model).  "single" is discontinuous at
+            ``ṡ = 0``: once the strut sticks, fixed-step integration chatters there
+            and its error falls only linearly with ``max_substep``.
         max_stroke: ``s_max`` where the bottoming stop engages (m).
         stop_stiffness: ``k_stop`` of both end stops (N/m).
         stop_damping: ``c_stop`` of both end stops (N·s/m).
