@@ -141,20 +141,25 @@ envs = gym.make_vec("gear_env/DropTest-v0", num_envs=1024)  # DropTestVectorEnv,
 """
 
 import math
-import numbers
 from dataclasses import replace
-from itertools import product
 
-import gymnasium as gym
 import numba
 import numpy as np
-from gymnasium import spaces
-from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
-from gymnasium.vector.utils import batch_space
 
 from gear_env import metrics, presets, units
-from gear_env._jit import kernel, threaded_kernel
+from gear_env._jit import kernel
+from gear_env.envs._vector import (
+    Canvas,
+    GearEnv,
+    GearVectorEnv,
+    Simulator,
+    check_range,
+    check_weight,
+    compile_update,
+    load_colour,
+    write_observation,
+)
 from gear_env.params.drop import DropTestConfig
 from gear_env.physics import drop as dp
 from gear_env.physics import integrate
@@ -335,31 +340,13 @@ def _update_one(
     values[5] = 2.0 * (area - lo) / (hi - lo) - 1.0
     values[6] = 1.0 - deriv[dp.V1] / scales[_G]
     values[7] = member[i, _PEAK] / w0
-    for k in range(obs.shape[1]):
-        if not np.isfinite(values[k]):
-            bad[i] = True
-            return 1
-    for k in range(obs.shape[1]):
-        # Clipped in float64 to bounds exact in float32, so the cast stays inside the space.
-        obs[i, k] = min(max(values[k], _LOW[k]), _HIGH[k])
+    if not write_observation(values, obs, i, _LOW, _HIGH):
+        bad[i] = True
+        return 1
     return 0
 
 
-# One source, two compilations, as the integrator: serial for small batches, threaded for large ones.
-_update_serial = kernel(_update_members)
-_update_threaded = threaded_kernel(_update_members)
-
-
-def _check_range(name, value):
-    if value is None:
-        return None
-    try:
-        low, high = (float(v) for v in value)
-    except (TypeError, ValueError) as error:
-        raise ValueError(f"{name} must be None or a (low, high) pair of numbers, got {value!r}") from error
-    if not (math.isfinite(low) and math.isfinite(high)) or low > high:
-        raise ValueError(f"{name} must be a finite (low, high) pair with low <= high, got {value!r}")
-    return low, high
+_update_serial, _update_threaded = compile_update(_update_members)
 
 
 def _with_knob(config: DropTestConfig, name: str, value: float) -> DropTestConfig:
@@ -377,7 +364,24 @@ def _with_knob(config: DropTestConfig, name: str, value: float) -> DropTestConfi
     raise ValueError(f"unknown scenario option {name!r}; known: {', '.join(KNOBS)}")
 
 
-class DropTestSimulator:
+def observation_scales(config: DropTestConfig, sink_rate_range=None) -> dict:
+    """The fixed sensor calibration of the observation (see the module's table), in SI.
+
+    ``stroke`` (``strut.max_stroke``, m), ``stroke_rate`` (``v₀``, m/s: the touchdown
+    speed at the top of ``sink_rate_range``, or of the config's sink rate, at least
+    0.5 m/s), ``gas_pressure`` (``P₀ = M·g/A_a``, Pa) and ``force`` (``W₀ = (M + m)·g``, N).
+    """
+    sink_rate_range = check_range("sink_rate_range", sink_rate_range)
+    top_sink = sink_rate_range[1] if sink_rate_range else config.drop.sink_rate
+    return {
+        "stroke": config.strut.max_stroke,
+        "stroke_rate": max(replace(config.drop, sink_rate=top_sink).touchdown_speed, 0.5),
+        "gas_pressure": config.drop.sprung_mass * units.STANDARD_GRAVITY / config.strut.piston_area,
+        "force": config.drop.weight,
+    }
+
+
+class DropTestSimulator(Simulator):
     """``N`` drop tests advanced together: the one place wiring physics, reward, observation and termination.
 
     Arrays (one row per member): ``state`` ``(N, 6)`` in :data:`gear_env.physics.drop.DROP_STATE`
@@ -399,13 +403,14 @@ class DropTestSimulator:
         bottoming_penalty, bounce_penalty: one-time reward penalties.
     """
 
+    NAME, DEFAULT_CONFIG, MODEL, STATE = "drop test", presets.F15_DROP_TEST, integrate.DROP_TEST, dp.DROP_STATE
+    KNOBS, KNOB_RANGES, INFO_KEYS, RECORD, OBS_LOW, OBS_HIGH = KNOBS, KNOB_RANGES, INFO_KEYS, RECORD, OBS_LOW, OBS_HIGH
+
     def __init__(
         self,
         num_members: int,
         config: DropTestConfig = presets.F15_DROP_TEST,
         *,
-        record: bool = True,
-        capacity: int | None = None,
         sink_rate_range=None,
         sprung_mass_scale_range=None,
         lift_ratio_range=None,
@@ -413,14 +418,13 @@ class DropTestSimulator:
         extended_pressure_scale_range=None,
         bottoming_penalty: float = 1.0,
         bounce_penalty: float = 0.5,
+        record: bool = True,
+        capacity: int | None = None,
     ):
         if not isinstance(config, DropTestConfig):
             raise ValueError(f"config must be a DropTestConfig, got {config!r}")
-        if isinstance(num_members, bool) or not isinstance(num_members, numbers.Integral) or num_members < 1:
-            raise ValueError(f"num_members must be a positive integer, got {num_members!r}")
-        for name, value in (("bottoming_penalty", bottoming_penalty), ("bounce_penalty", bounce_penalty)):
-            if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) or value < 0:
-                raise ValueError(f"{name} must be a finite non-negative number, got {value!r}")
+        bottoming_penalty = check_weight("bottoming_penalty", bottoming_penalty)
+        bounce_penalty = check_weight("bounce_penalty", bounce_penalty)
         given = {
             "sink_rate": sink_rate_range,
             "sprung_mass": sprung_mass_scale_range,
@@ -428,24 +432,17 @@ class DropTestSimulator:
             "friction_coefficient": friction_coefficient_range,
             "extended_pressure": extended_pressure_scale_range,
         }
-        self.config = config
-        self.ranges = {knob: _check_range(KNOB_RANGES[knob], value) for knob, value in given.items()}
-        self._check_corners()
-        self.num_members = n = int(num_members)
-        self.dt = config.time_step
-        self.max_substep = config.max_substep
-        self.duration_steps = int(round(config.duration / config.time_step))
+        self._setup(num_members, config, config, given, record, capacity, config.time_step, config.max_substep)
+        n = self.num_members
         self.area_min = config.strut.orifice_area_min
         self.area_max = config.strut.orifice_area_max
-        top_sink = self.ranges["sink_rate"][1] if self.ranges["sink_rate"] else config.drop.sink_rate
-        v_scale = max(replace(config.drop, sink_rate=top_sink).touchdown_speed, 0.5)
-        static_pressure = config.drop.sprung_mass * units.STANDARD_GRAVITY / config.strut.piston_area
+        obs_scales = observation_scales(config, self.ranges["sink_rate"])
         hold = math.ceil(SETTLE_HOLD / config.time_step - 1e-9)
         self.scales = np.array(
             [
-                v_scale,
-                static_pressure,
-                config.drop.weight,
+                obs_scales["stroke_rate"],
+                obs_scales["gas_pressure"],
+                obs_scales["force"],
                 units.STANDARD_GRAVITY,
                 metrics.SETTLING_BAND,
                 hold,
@@ -454,125 +451,37 @@ class DropTestSimulator:
                 config.time_step,
             ]
         )
-        self._nominal_params = dp.pack_drop(config)
-        self.state = np.zeros((n, len(dp.DROP_STATE)))
-        self.params = np.tile(self._nominal_params, (n, 1))
-        self.command = np.zeros((n, 1))
         self.member = np.zeros((n, 3))
         self.flags = np.zeros((n, 6), dtype=np.int64)
-        self.steps = np.zeros(n, dtype=np.int64)
-        self.obs = np.zeros((n, len(OBSERVATION)), dtype=np.float32)
-        self.sensed = np.zeros((n, len(INFO_KEYS)))
-        self.reward = np.zeros(n)
-        self.terminated = np.zeros(n, dtype=np.bool_)
-        self.configs = [config] * n
-        self.record = record
-        capacity = self.duration_steps + 1 if capacity is None else int(capacity)
-        self.trajectory = np.zeros((capacity if record else 0, n, len(RECORD)))
-        self._all = np.ones(n, dtype=np.bool_)
-        self._none = np.zeros(n, dtype=np.bool_)
-        self._bad = np.zeros(n, dtype=np.bool_)
         self._initial_area = float(np.clip(config.strut.orifice_area, self.area_min, self.area_max))
-        # Chosen once, not per step: the single environment calls the serial kernel directly.
-        self._threaded = n >= integrate.THREADED_MIN_BATCH
 
-    def _check_corners(self):
-        # Every constraint between knobs (preload below the static load) is monotone, so the box's corners suffice.
-        axes = [
-            [(knob, value) for value in self.ranges[knob]] if self.ranges[knob] else [(knob, None)] for knob in KNOBS
-        ]
-        for corner in product(*axes):
-            values = dict(corner)
-            try:
-                self._build(values)
-            except ValueError as error:
-                names = ", ".join(KNOB_RANGES[k] for k, v in values.items() if v is not None)
-                raise ValueError(f"scenario ranges ({names}) admit an invalid config at {values}: {error}") from error
+    def pack(self, config: DropTestConfig) -> np.ndarray:
+        return dp.pack_drop(config)
 
-    def _build(self, draws: dict) -> DropTestConfig:
-        """The config of drawn knob values (a factor for mass and pressure, else SI; ``None`` keeps it)."""
-        config = self.config
-        for knob in KNOBS:
-            value = draws.get(knob)
-            if value is None:
-                continue
-            if knob == "sprung_mass":
-                value = value * self.config.drop.sprung_mass
-            elif knob == "extended_pressure":
-                value = value * self.config.strut.extended_pressure
-            config = _with_knob(config, knob, value)
-        return config
+    def knob_unit(self, knob: str) -> float:
+        # Mass and pressure ranges are factors on the nominal config; options are SI.
+        if knob == "sprung_mass":
+            return self.config.drop.sprung_mass
+        if knob == "extended_pressure":
+            return self.config.strut.extended_pressure
+        return 1.0
 
-    def scenario(self, rng: np.random.Generator, options: dict | None = None) -> DropTestConfig:
-        """Draw one member's config: every randomized knob from ``rng`` (always all, in :data:`KNOBS`
-        order, so pinning one does not shift the others' draws), then the pins of ``options``."""
-        draws = {knob: float(rng.uniform(*bounds)) for knob, bounds in self.ranges.items() if bounds is not None}
-        config = self._build(draws) if draws else self.config
-        for key, value in (options or {}).items():
-            if key not in KNOBS:
-                raise ValueError(f"unknown reset option {key!r}; known: {', '.join(KNOBS)}")
-            if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-                raise ValueError(f"reset option {key!r} must be a finite number, got {value!r}")
-            try:
-                config = _with_knob(config, key, float(value))
-            except ValueError as error:
-                raise ValueError(f"reset option {key!r}={value!r} gives an invalid drop test: {error}") from error
-        return config
+    def with_knob(self, config: DropTestConfig, name: str, value: float) -> DropTestConfig:
+        return _with_knob(config, name, value)
 
-    def reset_members(self, mask: np.ndarray, configs) -> None:
-        """Start the masked members' drops with ``configs`` (one per masked member, in order)."""
-        index = np.flatnonzero(mask)
-        for i, config in zip(index, configs, strict=True):
-            if config is not self.configs[i]:
-                self.params[i] = self._nominal_params if config is self.config else dp.pack_drop(config)
-                self.configs[i] = config
-            self.state[i] = dp.drop_initial_state(config, self._initial_area)
-            self.command[i, 0] = self._initial_area
-            self.member[i, _WEIGHT] = config.drop.weight
-            self.member[i, _TARGET] = (1.0 - config.drop.lift_ratio) * config.drop.weight
-        self._update(mask, fresh=True)
+    def command_of(self, action):
+        """The commanded orifice area (m²), linear in the clipped action."""
+        return self.area_min + 0.5 * (action + 1.0) * (self.area_max - self.area_min)
 
-    def set_command(self, actions: np.ndarray, mask: np.ndarray | None = None) -> None:
-        """Map actions ``(N,)`` in ``[-1, 1]`` (clipped) to commanded areas; raise on NaN/inf before any change."""
-        if not np.isfinite(actions).all():
-            bad = np.flatnonzero(~np.isfinite(actions))
-            raise ValueError(f"action must be finite, got {actions[bad].tolist()} for member(s) {bad.tolist()}")
-        area = self.area_min + 0.5 * (np.clip(actions, -1.0, 1.0) + 1.0) * (self.area_max - self.area_min)
-        if mask is None:
-            self.command[:, 0] = area
-        else:
-            self.command[mask, 0] = area[mask]
+    def _start(self, i: int, config: DropTestConfig) -> None:
+        self.state[i] = dp.drop_initial_state(config, self._initial_area)
+        self.command[i, 0] = self._initial_area
+        self.member[i, _WEIGHT] = config.drop.weight
+        self.member[i, _TARGET] = (1.0 - config.drop.lift_ratio) * config.drop.weight
 
-    def set_command_one(self, value: float) -> None:
-        """:meth:`set_command` for a single member without array work (same arithmetic, bit for bit)."""
-        if not math.isfinite(value):
-            raise ValueError(f"action must be finite, got {value!r}")
-        self.command[0, 0] = self.area_min + 0.5 * (min(max(value, -1.0), 1.0) + 1.0) * (self.area_max - self.area_min)
-
-    def step(self, mask: np.ndarray | None = None) -> None:
-        """Advance the masked members (all by default) one ``time_step`` with the held commands."""
-        if mask is None:
-            advance = integrate.advance_threaded if self._threaded else integrate.advance_serial
-            advance(integrate.DROP_TEST, self.state, self.params, self.command, self.dt, self.max_substep)
-            mask = self._all
-        else:
-            index = np.flatnonzero(mask)
-            if index.size:
-                sub = self.state[index]
-                integrate.advance(
-                    integrate.DROP_TEST, sub, self.params[index], self.command[index], self.dt, self.max_substep
-                )
-                self.state[index] = sub
-        top = self.steps[0] if self.num_members == 1 else self.steps.max()
-        if self.record and top + 1 >= self.trajectory.shape[0]:
-            grown = np.zeros((2 * self.trajectory.shape[0],) + self.trajectory.shape[1:])
-            grown[: self.trajectory.shape[0]] = self.trajectory
-            self.trajectory = grown
-        self._update(mask, fresh=False)
-
-    def _update(self, mask, fresh):
-        update = _update_threaded if self._threaded else _update_serial
-        failures = update(
+    def _kernel(self, threaded, mask, fresh):
+        update = _update_threaded if threaded else _update_serial
+        return update(
             self.state,
             self.params,
             self.command,
@@ -589,26 +498,10 @@ class DropTestSimulator:
             fresh,
             self._bad,
         )
-        if failures:
-            bad = int(np.flatnonzero(self._bad)[0])
-            named = ", ".join(f"{k}={v!r}" for k, v in zip(dp.DROP_STATE, self.state[bad].tolist(), strict=True))
-            raise FloatingPointError(
-                f"drop test member {bad}: the integration produced a non-finite state ({named}) "
-                f"at t={(self.steps[bad] + (not fresh)) * self.dt:.6g} s; reset the environment"
-            )
 
-    def metrics(self, i: int) -> dict:
+    def _episode_metrics(self, i, time, series):
         """:func:`gear_env.metrics.drop_metrics` of member ``i``'s episode so far."""
-        if not self.record:
-            raise RuntimeError("this simulator does not record trajectories (record=False)")
-        end = int(self.steps[i]) + 1
-        series = self.trajectory[:end, i]
-        time = np.arange(end) * self.dt
         return metrics.drop_metrics(time, *(series[:, k] for k in range(len(RECORD))), self.configs[i])
-
-    def info(self, i: int) -> dict:
-        """The SI ``info`` of member ``i`` (:data:`INFO_KEYS`)."""
-        return dict(zip(INFO_KEYS, self.sensed[i].tolist(), strict=True))
 
     # Rendering ------------------------------------------------------------------------------------
 
@@ -619,7 +512,8 @@ class DropTestSimulator:
         colour runs from blue (no load) to red (3 W compression); the bar on the
         right is the ground force, full height at 5 W, with a tick at 1 W.
         """
-        image = np.full((height, width, 3), 255, dtype=np.uint8)
+        canvas = Canvas(height, width)
+        fill = canvas.fill
         y = self.state[i]
         p = self.params[i]
         strut_force, ground = self.sensed[i, 3], self.sensed[i, 4]
@@ -631,18 +525,10 @@ class DropTestSimulator:
         box = 0.12 * scale
         length = (1.1 * max_stroke - (y[dp.Z1] - y[dp.Z2])) * scale
         cx = width // 2 - 20
-
-        def fill(top, bottom, left, right, colour):
-            top, bottom = int(np.clip(round(top), 0, height)), int(np.clip(round(bottom), 0, height))
-            left, right = int(np.clip(round(left), 0, width)), int(np.clip(round(right), 0, width))
-            if bottom > top and right > left:
-                image[top:bottom, left:right] = colour
-
         fill(ground_y, ground_y + 3, 0, width, (60, 60, 60))
         wheel_bottom = ground_y + y[dp.Z2] * scale
         fill(wheel_bottom - wheel, wheel_bottom, cx - 0.5 * wheel, cx + 0.5 * wheel, (40, 40, 40))
-        load = float(np.clip(strut_force / (3.0 * weight), 0.0, 1.0))
-        colour = (int(255 * load), 40, int(255 * (1.0 - load)))
+        colour = load_colour(strut_force / (3.0 * weight))
         strut_bottom = wheel_bottom - wheel
         fill(strut_bottom - length, strut_bottom, cx - 4, cx + 4, colour)
         body_bottom = strut_bottom - length
@@ -651,56 +537,10 @@ class DropTestSimulator:
         fill(ground_y - bar, ground_y, width - 40, width - 15, (220, 120, 30))
         tick = ground_y - (ground_y - 20) / 5.0
         fill(tick - 1, tick + 1, width - 45, width - 10, (0, 0, 0))
-        return image
+        return canvas.image
 
 
-def _as_mode(mode) -> AutoresetMode:
-    try:
-        return mode if isinstance(mode, AutoresetMode) else AutoresetMode(mode)
-    except ValueError as error:
-        raise ValueError(f"autoreset_mode must be an AutoresetMode or its value, got {mode!r}") from error
-
-
-def _spaces():
-    action = spaces.Box(-1.0, 1.0, (1,), np.float32)
-    observation = spaces.Box(OBS_LOW.copy(), OBS_HIGH.copy(), dtype=np.float32)
-    return action, observation
-
-
-_HEADLESS_BACKENDS = {"agg", "cairo", "pdf", "pgf", "ps", "svg", "template"}
-
-
-class _Viewer:
-    """Matplotlib window for ``render_mode="human"``, opened on first use."""
-
-    def __init__(self, fps):
-        self.fps = fps
-        self.figure = None
-
-    def show(self, frame):
-        import matplotlib.pyplot as plt
-
-        if self.figure is None:
-            plt.ion()
-            self.figure, axes = plt.subplots()
-            axes.set_axis_off()
-            self.image = axes.imshow(frame)
-        else:
-            self.image.set_data(frame)
-        if plt.get_backend().lower() in _HEADLESS_BACKENDS:
-            self.figure.canvas.draw()  # no screen (CI, Agg): draw off-screen instead of warning every frame
-        else:
-            plt.pause(1.0 / self.fps)
-
-    def close(self):
-        if self.figure is not None:
-            import matplotlib.pyplot as plt
-
-            plt.close(self.figure)
-            self.figure = None
-
-
-class DropTestEnv(gym.Env):
+class DropTestEnv(GearEnv):
     """One semi-active drop test; see the module documentation for spaces, reward and episode end.
 
     Args:
@@ -713,70 +553,10 @@ class DropTestEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
-
-    def __init__(
-        self,
-        config: DropTestConfig = presets.F15_DROP_TEST,
-        render_mode: str | None = None,
-        **scenario,
-    ):
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
-        self.render_mode = render_mode
-        self.core = DropTestSimulator(1, config, **scenario)
-        self.config = config
-        self.action_space, self.observation_space = _spaces()
-        self._render_every = max(1, round(1.0 / (self.metadata["render_fps"] * config.time_step)))
-        self._viewer = None
-        self.core.reset_members(self.core._all, [config])
-
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        super().reset(seed=seed)
-        config = self.core.scenario(self.np_random, options)
-        self.core.reset_members(self.core._all, [config])
-        if self.render_mode == "human":
-            self.render()
-        return self.core.obs[0].copy(), self.core.info(0)
-
-    def step(self, action):
-        action = np.asarray(action, dtype=np.float64)
-        if action.size != 1:
-            raise ValueError(f"action must have shape (1,), got shape {action.shape}")
-        core = self.core
-        core.set_command_one(action.item())
-        core.step()
-        terminated = bool(core.terminated[0])
-        info = core.info(0)
-        if terminated or core.steps[0] >= core.duration_steps:
-            info["metrics"] = core.metrics(0)
-        if self.render_mode == "human" and core.steps[0] % self._render_every == 0:
-            self.render()
-        return core.obs[0].copy(), float(core.reward[0]), terminated, False, info
-
-    def render(self):
-        if self.render_mode is None:
-            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
-            return None
-        frame = self.core.frame(0)
-        if self.render_mode == "rgb_array":
-            return frame
-        if self._viewer is None:
-            self._viewer = _Viewer(self.metadata["render_fps"])
-        self._viewer.show(frame)
-        return None
-
-    def close(self):
-        if self._viewer is not None:
-            self._viewer.close()
-            self._viewer = None
-
-    def __getstate__(self):
-        state = self.__dict__.copy()
-        state["_viewer"] = None  # a matplotlib window does not pickle
-        return state
+    Simulator = DropTestSimulator
 
 
-class DropTestVectorEnv(gym.vector.VectorEnv):
+class DropTestVectorEnv(GearVectorEnv):
     """``num_envs`` drop tests stepped by one batched integrator call; Gymnasium 1.x vector conventions.
 
     Same spaces, reward, termination and info as :class:`DropTestEnv` (one row
@@ -800,140 +580,4 @@ class DropTestVectorEnv(gym.vector.VectorEnv):
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50, "autoreset_mode": AutoresetMode.NEXT_STEP}
-
-    def __init__(
-        self,
-        num_envs: int = 1,
-        config: DropTestConfig = presets.F15_DROP_TEST,
-        max_episode_steps: int | None = None,
-        autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
-        record_metrics: bool = True,
-        render_mode: str | None = None,
-        **scenario,
-    ):
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        self.autoreset_mode = _as_mode(autoreset_mode)
-        self.metadata = dict(self.metadata, autoreset_mode=self.autoreset_mode)
-        self.render_mode = render_mode
-        duration_steps = int(round(config.duration / config.time_step))
-        self.max_episode_steps = duration_steps if max_episode_steps is None else int(max_episode_steps)
-        if self.max_episode_steps < 1:
-            raise ValueError(f"max_episode_steps must be positive, got {max_episode_steps!r}")
-        self.core = DropTestSimulator(
-            num_envs,
-            config,
-            record=record_metrics,
-            capacity=max(self.max_episode_steps, duration_steps) + 1,
-            **scenario,
-        )
-        self.num_envs = self.core.num_members
-        self.config = config
-        self.single_action_space, self.single_observation_space = _spaces()
-        self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
-        self._rngs = [None] * self.num_envs
-        self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
-        self._truncated = np.zeros(self.num_envs, dtype=np.bool_)
-        self._actions = np.zeros(self.num_envs)
-        self.core.reset_members(self.core._all, [config] * self.num_envs)
-
-    def _seed(self, i, seed):
-        if seed is not None or self._rngs[i] is None:
-            self._rngs[i], _ = seeding.np_random(seed)
-
-    def reset(self, *, seed=None, options=None):
-        n = self.num_envs
-        if seed is None:
-            seeds = [None] * n
-        elif isinstance(seed, numbers.Integral):
-            seeds = [int(seed) + i for i in range(n)]
-        else:
-            seeds = list(seed)
-            if len(seeds) != n:
-                raise ValueError(f"seed must be None, an int or {n} seeds, got {len(seeds)}")
-        options = dict(options or {})
-        mask = options.pop("reset_mask", None)
-        if mask is None:
-            mask = np.ones(n, dtype=np.bool_)
-        else:
-            mask = np.asarray(mask)
-            if mask.shape != (n,) or mask.dtype != np.bool_ or not mask.any():
-                raise ValueError(f"options['reset_mask'] must be a bool array of shape ({n},) with a True entry")
-        index = np.flatnonzero(mask)
-        for i in index:
-            self._seed(i, seeds[i])
-        configs = [self.core.scenario(self._rngs[i], options) for i in index]
-        self.core.reset_members(mask, configs)
-        self._autoreset[mask] = False
-        infos = self._sensed_info(mask)
-        return self.core.obs.copy(), infos
-
-    def step(self, actions):
-        core = self.core
-        actions = np.asarray(actions, dtype=np.float64)
-        if actions.size != self.num_envs:
-            raise ValueError(f"actions must have shape ({self.num_envs}, 1), got {actions.shape}")
-        self._actions[:] = actions.reshape(-1)
-        mode = self.autoreset_mode
-        if mode == AutoresetMode.DISABLED and self._autoreset.any():
-            raise RuntimeError(
-                f"sub-environments {np.flatnonzero(self._autoreset).tolist()} ended; "
-                "reset them with reset(options={'reset_mask': mask}) before stepping (autoreset_mode DISABLED)"
-            )
-        core.set_command(self._actions)
-        restarting = self._autoreset if mode == AutoresetMode.NEXT_STEP else core._none
-        if restarting.any():
-            stepped = ~restarting
-            core.step(stepped)
-            restart = restarting.copy()
-            core.reset_members(restart, [core.scenario(self._rngs[i]) for i in np.flatnonzero(restart)])
-            core.reward[restart] = 0.0
-            core.terminated[restart] = False
-        else:
-            stepped = core._all
-            core.step()
-        terminated = core.terminated.copy()
-        truncated = np.logical_and(core.steps >= self.max_episode_steps, stepped)
-        rewards = core.reward.copy()
-        ended = np.flatnonzero(terminated | truncated)
-        infos = self._sensed_info(None)
-        reported = ended if core.record else ()
-        if mode == AutoresetMode.SAME_STEP and ended.size:
-            # As SyncVectorEnv: the ended episode's last observation and info move to final_obs / final_info.
-            for i in ended:
-                final = core.info(i)
-                if core.record:
-                    final["metrics"] = core.metrics(i)
-                infos = self._add_info(infos, {"final_obs": core.obs[i].copy(), "final_info": final}, i)
-            mask = np.zeros(self.num_envs, dtype=np.bool_)
-            mask[ended] = True
-            core.reset_members(mask, [core.scenario(self._rngs[i]) for i in ended])
-            fresh = self._sensed_info(None)
-            for key in fresh:
-                if not key.startswith("_"):
-                    infos[key][mask] = fresh[key][mask]
-        else:
-            for i in reported:
-                infos = self._add_info(infos, {"metrics": core.metrics(i)}, i)
-        if mode != AutoresetMode.SAME_STEP:
-            self._autoreset = terminated | truncated
-        return core.obs.copy(), rewards, terminated, truncated, infos
-
-    def _sensed_info(self, mask):
-        sensed = self.core.sensed
-        present = np.ones(self.num_envs, dtype=np.bool_) if mask is None else mask.copy()
-        infos = {}
-        for k, key in enumerate(INFO_KEYS):
-            column = sensed[:, k].copy()
-            if mask is not None:
-                column[~mask] = 0.0
-            infos[key] = column
-            infos["_" + key] = present.copy()
-        return infos
-
-    def render(self):
-        if self.render_mode is None:
-            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
-            return None
-        return tuple(self.core.frame(i) for i in range(self.num_envs))
+    Simulator = DropTestSimulator

@@ -1,12 +1,12 @@
-"""Speed of the drop-test environments: :func:`env_speed` (called by ``python -m gear_env.speed``).
+"""Speed of the environments: :func:`env_speed` (called by ``python -m gear_env.speed``).
 
 Measured in one process, after a warm-up that loads the compiled kernels:
 
 * the single environment through ``gymnasium.make`` (with its TimeLimit,
   OrderEnforcing and PassiveEnvChecker wrappers) with a fixed action, against
   ``gymnasium.make("Pendulum-v1")`` with pre-sampled actions, and the bare
-  :class:`~gear_env.envs.DropTestEnv` too;
-* :class:`~gear_env.envs.DropTestVectorEnv` env-steps per second at several
+  environment too, for each registered id;
+* the native vector environment's env-steps per second at several
   batch sizes (a fixed action, metrics recording on, as by default).
 
 Rates are the best of a few repeats, wall clock.
@@ -17,7 +17,7 @@ import time
 import gymnasium as gym
 import numpy as np
 
-from gear_env.envs import DropTestEnv, DropTestVectorEnv, register_envs
+from gear_env.envs import register_envs
 
 
 def _best_rate(run, steps: int, repeats: int) -> float:
@@ -39,38 +39,54 @@ def _single_rate(env, actions, steps: int, repeats: int) -> float:
     return _best_rate(run, steps, repeats)
 
 
+#: Registered ids and the episode length that bounds an untimed-reset run.
+IDS = {"gear_env/DropTest-v0": 1500, "gear_env/Retraction-v0": 1200, "gear_env/Actuator-v0": 931}
+#: A fixed action per id that keeps the episode going for the whole timing (the retraction stalls at 0.3).
+FIXED_ACTION = {"gear_env/DropTest-v0": 0.0, "gear_env/Retraction-v0": 0.3, "gear_env/Actuator-v0": 0.5}
+
+
+def _prefix(env_id: str) -> str:
+    return env_id.split("/")[1].split("-")[0].lower()
+
+
 def env_speed(steps: int = 1000, vector_sizes=(1, 64, 1024, 4096), vector_steps: int = 200, repeats: int = 5) -> dict:
-    """Steps per second of the single and vector environments (a dict of floats)."""
+    """Steps per second of the single and vector environments of every id (a dict of floats).
+
+    The drop test's keys are unprefixed (``single_env_steps_per_s``, ...); the
+    others carry their id (``retraction_single_env_steps_per_s``, ...).
+    """
     register_envs()
-    fixed = np.zeros(1, dtype=np.float32)
-    gear = gym.make("gear_env/DropTest-v0")
     pendulum = gym.make("Pendulum-v1")
     pendulum.reset(seed=0)
     pendulum.action_space.seed(0)
     sampled = [pendulum.action_space.sample() for _ in range(steps)]
-    # Episodes of the drop test last 1500 steps: keep ``steps`` inside one, so that no reset is timed.
-    steps = min(steps, 1499)
-    results = {
-        "single_env_steps_per_s": _single_rate(gear, [fixed] * steps, steps, repeats),
-        "single_env_unwrapped_steps_per_s": _single_rate(DropTestEnv(), [fixed] * steps, steps, repeats),
-        "pendulum_steps_per_s": _single_rate(pendulum, sampled, steps, repeats),
-    }
-    results["single_env_over_pendulum"] = results["single_env_steps_per_s"] / results["pendulum_steps_per_s"]
-    for n in vector_sizes:
-        envs = DropTestVectorEnv(n)
-        actions = np.zeros((n, 1), dtype=np.float32)
-        envs.reset(seed=0)
-        for _ in range(10):
-            envs.step(actions)
-
-        def run(envs=envs, actions=actions):
-            for _ in range(vector_steps):
+    results = {"pendulum_steps_per_s": _single_rate(pendulum, sampled, steps, repeats)}
+    for env_id, episode in IDS.items():
+        prefix = "" if env_id == "gear_env/DropTest-v0" else _prefix(env_id) + "_"
+        fixed = np.full(1, FIXED_ACTION[env_id], dtype=np.float32)
+        # Keep ``n`` inside one episode, so that no reset is timed.
+        n = min(steps, episode - 1)
+        single = gym.make(env_id)
+        results[prefix + "single_env_steps_per_s"] = _single_rate(single, [fixed] * n, n, repeats)
+        results[prefix + "single_env_unwrapped_steps_per_s"] = _single_rate(single.unwrapped, [fixed] * n, n, repeats)
+        results[prefix + "single_env_over_pendulum"] = (
+            results[prefix + "single_env_steps_per_s"] / results["pendulum_steps_per_s"]
+        )
+        for size in vector_sizes:
+            envs = gym.make_vec(env_id, num_envs=size)
+            actions = np.full((size, 1), FIXED_ACTION[env_id], dtype=np.float32)
+            envs.reset(seed=0)
+            for _ in range(10):
                 envs.step(actions)
 
-        # 10 + repeats·vector_steps stays below 1500: no autoreset inside the timing.
-        reps = max(1, min(repeats, (1490 // vector_steps)))
-        results[f"vector_env_steps_per_s_n{n}"] = n * _best_rate(run, vector_steps, reps)
-        envs.close()
+            def run(envs=envs, actions=actions):
+                for _ in range(vector_steps):
+                    envs.step(actions)
+
+            # 10 + reps·vector_steps stays inside the episode: no autoreset inside the timing.
+            reps = max(1, min(repeats, (episode - 10) // vector_steps))
+            results[f"{prefix}vector_env_steps_per_s_n{size}"] = size * _best_rate(run, vector_steps, reps)
+            envs.close()
     return results
 
 

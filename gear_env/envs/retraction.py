@@ -1,0 +1,570 @@
+"""Actuator-driven nose-gear retraction as Gymnasium environments.
+
+## Description
+
+The F-15-like nose gear of MODEL.md section 6 swings forward about its
+trunnion from the down-lock (``θ = 0``) to the up-lock (``θ_up``, 95°), pulled
+by the servo-hydraulic actuator of section 5 (compressible oil column,
+leakage, relief valve at the supply pressure) against gravity at a nose-up
+pitch and load factor, the air drag of leg and wheel and hinge friction.  The
+agent is the servo valve: every ``time_step`` (10 ms) it sets the spool signal
+``x``.  The task is the paper's: follow the force–displacement path
+``F_ref(y)`` of a constant-velocity retraction finishing in
+``nominal_time`` (7 s), computed from the geometry and the episode's flight
+condition (:func:`gear_env.physics.retraction.reference_path`; a measured
+``config.reference_table`` replaces it), reach the up-lock, and keep the peak
+actuator load down.  Full input (``x = 1``) reaches the up-lock of the preset in
+6.37 s with a peak of 8.94 kN against the path's 3.90 to 9.24 kN.
+
+Physics and integration are the package's own
+(:func:`gear_env.physics.retraction.retraction_derivatives`,
+:func:`gear_env.physics.integrate.advance`): the environment with the same
+inputs reproduces :func:`gear_env.simulate.retraction` (mode ``"actuator"``).
+
+:class:`RetractionSimulator` is the batched core (state, reward, observation,
+termination); :class:`RetractionEnv` is one retraction,
+:class:`RetractionVectorEnv` runs ``num_envs`` in one integrator call.
+
+## Action Space
+
+``Box(-1, 1, (1,), float32)``:
+
+| Num | Action | Min | Max |
+|-----|--------|-----|-----|
+| 0 | servo (spool) signal ``x``, held over the step | -1 (full reverse) | 1 (full open, retracting) |
+
+Actions outside ``[-1, 1]`` are clipped.  A NaN or infinite action raises
+``ValueError`` and leaves the environment exactly as it was.
+
+## Observation Space
+
+``Box(low, high, (11,), float32)``, sensors scaled to order one and clipped to
+the bounds.  The scales are fixed per environment (calibration to the nominal
+``config``): ``θ_up``; ``ω₀ = θ_up / nominal_time``; ``y_up`` the full stroke
+``ℓ(0) − ℓ(θ_up)`` (0.42 m); ``F₀ = max F_ref`` of the nominal path (9.24 kN);
+``P_s`` the nominal supply pressure (3,000 psi).
+
+| Num | Observation | Unit before scaling | Min | Max |
+|-----|-------------|---------------------|-----|-----|
+| 0 | leg angle / ``θ_up`` (resolver) | rad | -0.5 | 1.5 |
+| 1 | leg angle rate / ``ω₀`` | rad/s | -5 | 5 |
+| 2 | actuator stroke ``y`` / ``y_up`` (LVDT) | m | -0.5 | 1.5 |
+| 3 | actuator force / ``F₀`` (load cell, positive pulling) | N | -3 | 3 |
+| 4 | load pressure / ``P_s`` (pressure transducers) | Pa | -1.5 | 1.5 |
+| 5 | ``F_ref(y)`` / ``F₀`` | N | -3 | 3 |
+| 6–8 | preview ``F_ref(y + f·y_up)`` / ``F₀``, ``f`` = 0.02, 0.05, 0.1 (:data:`PREVIEW`) | N | -3 | 3 |
+| 9 | time / ``nominal_time`` (makes the time bonus Markov) | s | 0 | 2 |
+| 10 | peak ``|F|`` so far / ``F₀`` (makes the peak penalty Markov) | N | 0 | 3 |
+
+## Rewards
+
+With ``F`` the actuator force and ``F₀`` as above, each step gives the sum of:
+
+* tracking, ``−tracking_weight·((F − F_ref(y)) / (TRACKING_BAND·F₀))²·Δt/nominal_time``:
+  the task itself, a force profile that a structure and an actuator are
+  designed for; normalized so that an RMS error of ``TRACKING_BAND`` (10 %) of
+  the path's peak over the nominal time costs ``tracking_weight`` (1).
+* peak load, ``−peak_penalty·(max(P_k, F_lim) − max(P_{k−1}, F_lim))/F₀`` with
+  ``P_k`` the largest ``|F|`` so far and ``F_lim = peak_limit·max F_ref`` of the
+  episode's path (``peak_limit`` 1.1): the actuator and its attachments are
+  sized for a limit load, and an average tracking error would trade a short
+  spike (a pressure surge of the stiff oil column after a sudden valve
+  command, or a slam into the up-lock) for a small gain elsewhere.  Over an
+  episode it sums to ``−peak_penalty·(peak − F_lim)⁺/F₀`` (``peak_penalty`` 5).
+* up-lock bonus, once, on reaching ``θ_up``: ``uplock_bonus`` (1) if at or
+  before ``nominal_time``, falling linearly to 0 at ``config.duration``: the
+  gear must stow (a stall or a crawl tracks part of the path but fails the
+  mission), and a smooth decay instead of a cliff at 7 s keeps the trade
+  between a little early and a little late graded.
+
+## Starting State
+
+At rest on the down-lock with no load pressure
+(:func:`gear_env.physics.retraction.retraction_initial_state`), the servo at 0.
+With randomization, the scenario knobs are drawn uniformly from their ranges
+with ``np_random`` at every reset; the path ``F_ref`` is the episode's.
+
+## Episode End
+
+* Termination: the leg reaches the up-lock, ``θ ≥ θ_up`` (the physical end of
+  the task; the lock engages).
+* Truncation: only by the registered ``max_episode_steps`` (1200 steps =
+  ``config.duration`` at 10 ms) through Gymnasium's ``TimeLimit``;
+  :class:`RetractionEnv` itself never truncates, :class:`RetractionVectorEnv`
+  truncates itself at its ``max_episode_steps``.
+* A non-finite state raises ``FloatingPointError`` naming the state; no NaN
+  observation is ever returned.
+
+## Information
+
+Every ``reset`` and ``step``, SI: ``time`` (s), ``angle`` (rad),
+``angle_rate`` (rad/s), ``actuator_stroke`` (m), ``actuator_force`` (N),
+``reference_force`` (N, ``F_ref`` at the stroke), ``load_pressure`` (Pa),
+``servo_input`` (-, held over the last step).  On a terminating step, and on
+every step at or after ``config.duration``, also ``metrics``: those of
+:func:`gear_env.simulate.retraction` over the episode (``retraction_time`` (s,
+NaN if not reached), ``reached_uplock``, ``peak_actuator_force`` (N),
+``final_angle`` (rad), ``retraction_work`` (J)) plus ``force_rms_error`` (N,
+RMS of ``F − F_ref(y)`` over the samples) and ``peak_pressure`` (Pa, largest
+``|P_L|``).
+
+## Arguments
+
+```python
+import gymnasium as gym
+import gear_env
+
+env = gym.make("gear_env/Retraction-v0", load_factor_range=(0.8, 2.0), airspeed_range=(60.0, 100.0))
+obs, info = env.reset(seed=0, options={"pitch_attitude": 0.1})
+obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+
+envs = gym.make_vec("gear_env/Retraction-v0", num_envs=1024)  # RetractionVectorEnv, self-truncating
+```
+
+* ``config``: a :class:`gear_env.params.RetractionConfig`, default
+  :data:`gear_env.presets.F15_RETRACTION`.
+* ``render_mode``: ``None``, ``"rgb_array"`` or ``"human"``.
+* Scenario randomization, each ``None`` (default: the config's value) or a
+  ``(low, high)`` pair drawn uniformly at every reset:
+  ``pitch_attitude_range`` (rad), ``load_factor_range`` (-), ``airspeed_range``
+  (m/s), ``hinge_friction_scale_range`` (factor on both hinge friction
+  torques), ``supply_pressure_range`` (Pa).  Every corner of the box must give
+  a valid config (checked at construction).
+* ``tracking_weight``, ``peak_penalty``, ``peak_limit``, ``uplock_bonus``: the reward above.
+* ``reset(options=...)`` pins knobs for one episode: ``pitch_attitude`` (rad),
+  ``load_factor``, ``airspeed`` (m/s), ``hinge_friction_scale`` (-),
+  ``supply_pressure`` (Pa).  An unknown key or a value that is not finite or
+  that the config dataclasses reject raises ``ValueError`` naming the key.
+
+Every randomized reset computes the episode's path (about 2.5 ms); the
+nominal config's is computed once.
+
+## Version History
+
+* v0: initial version.
+"""
+
+import functools
+from dataclasses import replace
+
+import numba
+import numpy as np
+from gymnasium.vector import AutoresetMode
+
+from gear_env import presets
+from gear_env._jit import kernel
+from gear_env.envs._vector import (
+    Canvas,
+    GearEnv,
+    GearVectorEnv,
+    Simulator,
+    check_weight,
+    compile_update,
+    load_colour,
+    write_observation,
+)
+from gear_env.params.retraction import RetractionConfig
+from gear_env.physics import integrate
+from gear_env.physics import retraction as rt
+from gear_env.simulate.retraction import _retraction_metrics
+
+#: Reference preview points ahead of the stroke, as fractions of the full stroke.
+PREVIEW = (0.02, 0.05, 0.1)
+#: The force error (fraction of the path's peak) whose square costs ``tracking_weight`` per nominal time.
+TRACKING_BAND = 0.1
+#: Angle (rad) below ``θ_up`` that counts as reached, as :func:`gear_env.simulate.retraction` counts it.
+UPLOCK_TOLERANCE = 1e-9
+
+KNOBS = ("pitch_attitude", "load_factor", "airspeed", "hinge_friction_scale", "supply_pressure")
+KNOB_RANGES = {knob: knob + "_range" for knob in KNOBS}
+
+OBSERVATION = (
+    "angle",
+    "angle_rate",
+    "actuator_stroke",
+    "actuator_force",
+    "load_pressure",
+    "reference_force",
+    *(f"reference_force_ahead_{f}" for f in PREVIEW),
+    "time",
+    "peak_actuator_force",
+)
+OBS_LOW = np.array([-0.5, -5.0, -0.5, -3.0, -1.5, -3.0, -3.0, -3.0, -3.0, 0.0, 0.0], dtype=np.float32)
+OBS_HIGH = np.array([1.5, 5.0, 1.5, 3.0, 1.5, 3.0, 3.0, 3.0, 3.0, 2.0, 3.0], dtype=np.float32)
+_LOW = OBS_LOW.astype(np.float64)
+_HIGH = OBS_HIGH.astype(np.float64)
+
+INFO_KEYS = (
+    "time",
+    "angle",
+    "angle_rate",
+    "actuator_stroke",
+    "actuator_force",
+    "reference_force",
+    "load_pressure",
+    "servo_input",
+)
+RECORD = ("angle", "stroke", "actuator_force", "reference_force", "load_pressure")
+
+# Per-member floats.
+_PEAK, _LIMIT = range(2)
+# Environment-wide constants passed to the kernel.
+(
+    _ANGLE_SCALE,
+    _RATE_SCALE,
+    _STROKE_SCALE,
+    _FORCE_SCALE,
+    _PRESSURE_SCALE,
+    _TIME_SCALE,
+    _TRACK_WEIGHT,
+    _TRACK_SCALE,
+    _PEAK_PENALTY,
+    _BONUS,
+    _NOMINAL_TIME,
+    _DURATION,
+    _DT,
+) = range(13)
+
+
+def _update_members(
+    state, params, command, scales, preview, ref_stroke, ref_force, member, steps, record, values, obs, sensed,
+    reward, terminated, active, fresh, bad,
+):  # fmt: skip
+    """Sense, reward and terminate the active members after a step (or a reset, ``fresh``); count failures."""
+    failures = 0
+    for i in numba.prange(state.shape[0]):
+        if active[i]:
+            failures += _update_one(
+                i, state, params, command, scales, preview, ref_stroke, ref_force, member, steps, record, values,
+                obs, sensed, reward, terminated, fresh, bad,
+            )  # fmt: skip
+        else:
+            bad[i] = False
+    return failures
+
+
+@kernel
+def _update_one(
+    i, state, params, command, scales, preview, ref_stroke, ref_force, member, steps, record, values, obs, sensed,
+    reward, terminated, fresh, bad,
+):  # fmt: skip
+    bad[i] = False
+    for j in range(state.shape[1]):
+        if not np.isfinite(state[i, j]):
+            bad[i] = True
+            return 1
+    y, p, u = state[i], params[i], command[i]
+    force, stroke, stroke_rate = rt.actuator_force(y, p, u)
+    reference = np.interp(stroke, ref_stroke[i], ref_force[i])
+    f0 = scales[_FORCE_SCALE]
+    r = 0.0
+    if fresh:
+        steps[i] = 0
+        member[i, _PEAK] = abs(force)
+    else:
+        steps[i] += 1
+        error = (force - reference) / scales[_TRACK_SCALE]
+        r -= scales[_TRACK_WEIGHT] * error * error
+        if abs(force) > member[i, _PEAK]:
+            limit = member[i, _LIMIT]
+            r -= scales[_PEAK_PENALTY] * (max(abs(force), limit) - max(member[i, _PEAK], limit)) / f0
+            member[i, _PEAK] = abs(force)
+    time = steps[i] * scales[_DT]
+    reached = y[rt.THETA] >= p[rt.UP_LOCK_ANGLE] - UPLOCK_TOLERANCE
+    if reached and not fresh:
+        late = (time - scales[_NOMINAL_TIME]) / max(scales[_DURATION] - scales[_NOMINAL_TIME], scales[_DT])
+        r += scales[_BONUS] * min(1.0, max(0.0, 1.0 - late))
+    reward[i] = r
+    terminated[i] = reached
+    if record.shape[0] > 0:
+        k = steps[i]
+        record[k, i, 0] = y[rt.THETA]
+        record[k, i, 1] = stroke
+        record[k, i, 2] = force
+        record[k, i, 3] = reference
+        record[k, i, 4] = y[rt.PRESSURE]
+    sensed[i, 0] = time
+    sensed[i, 1] = y[rt.THETA]
+    sensed[i, 2] = y[rt.OMEGA]
+    sensed[i, 3] = stroke
+    sensed[i, 4] = force
+    sensed[i, 5] = reference
+    sensed[i, 6] = y[rt.PRESSURE]
+    sensed[i, 7] = u[0]
+    v = values[i]
+    v[0] = y[rt.THETA] / scales[_ANGLE_SCALE]
+    v[1] = y[rt.OMEGA] / scales[_RATE_SCALE]
+    v[2] = stroke / scales[_STROKE_SCALE]
+    v[3] = force / f0
+    v[4] = y[rt.PRESSURE] / scales[_PRESSURE_SCALE]
+    v[5] = reference / f0
+    for k in range(preview.shape[0]):
+        v[6 + k] = np.interp(stroke + preview[k], ref_stroke[i], ref_force[i]) / f0
+    v[6 + preview.shape[0]] = time / scales[_TIME_SCALE]
+    v[7 + preview.shape[0]] = member[i, _PEAK] / f0
+    if not write_observation(v, obs, i, _LOW, _HIGH):
+        bad[i] = True
+        return 1
+    return 0
+
+
+_update_serial, _update_threaded = compile_update(_update_members)
+
+
+def _path(config: RetractionConfig):
+    stroke, force = rt.reference_path(config)
+    stroke.flags.writeable = force.flags.writeable = False  # shared through the cache
+    return stroke, force
+
+
+_cached_path = functools.lru_cache(maxsize=64)(_path)
+
+
+def episode_path(config: RetractionConfig):
+    """``(stroke, force)`` of :func:`gear_env.physics.retraction.reference_path`, cached by config."""
+    try:
+        return _cached_path(config)
+    except TypeError:  # a reference_table of lists does not hash
+        return _path(config)
+
+
+class RetractionSimulator(Simulator):
+    """``N`` retractions advanced together: the one place wiring physics, reward, observation and termination.
+
+    Arrays (one row per member): ``state`` ``(N, 4)`` in
+    :data:`gear_env.physics.retraction.RETRACTION_STATE` layout, ``params``
+    packed by :func:`gear_env.physics.retraction.pack_retraction`, ``command``
+    ``(N, 1)`` the servo signal held over the last step, ``ref_stroke`` and
+    ``ref_force`` ``(N, K)`` each member's path ``F_ref(y)``, ``obs`` ``(N, 11)``
+    float32, ``sensed`` ``(N, 8)`` the SI values of :data:`INFO_KEYS`.
+
+    Args:
+        num_members: ``N``.
+        config: the nominal retraction.
+        record: keep each member's trajectory for :meth:`metrics` (``40·N·capacity`` bytes).
+        capacity: recorded steps allotted per member before growing.
+        pitch_attitude_range, load_factor_range, airspeed_range,
+            hinge_friction_scale_range, supply_pressure_range: scenario
+            randomization (see the module docs); ``None`` keeps the config's value.
+        tracking_weight, peak_penalty, peak_limit, uplock_bonus: the reward (module docs).
+    """
+
+    NAME, DEFAULT_CONFIG, MODEL, STATE = "retraction", presets.F15_RETRACTION, integrate.RETRACTION, rt.RETRACTION_STATE
+    KNOBS, KNOB_RANGES, INFO_KEYS, RECORD, OBS_LOW, OBS_HIGH = KNOBS, KNOB_RANGES, INFO_KEYS, RECORD, OBS_LOW, OBS_HIGH
+
+    def __init__(
+        self,
+        num_members: int,
+        config: RetractionConfig = presets.F15_RETRACTION,
+        *,
+        pitch_attitude_range=None,
+        load_factor_range=None,
+        airspeed_range=None,
+        hinge_friction_scale_range=None,
+        supply_pressure_range=None,
+        tracking_weight: float = 1.0,
+        peak_penalty: float = 5.0,
+        peak_limit: float = 1.1,
+        uplock_bonus: float = 1.0,
+        record: bool = True,
+        capacity: int | None = None,
+    ):
+        if not isinstance(config, RetractionConfig):
+            raise ValueError(f"config must be a RetractionConfig, got {config!r}")
+        weights = {
+            name: check_weight(name, value)
+            for name, value in (
+                ("tracking_weight", tracking_weight),
+                ("peak_penalty", peak_penalty),
+                ("peak_limit", peak_limit),
+                ("uplock_bonus", uplock_bonus),
+            )
+        }
+        given = {
+            "pitch_attitude": pitch_attitude_range,
+            "load_factor": load_factor_range,
+            "airspeed": airspeed_range,
+            "hinge_friction_scale": hinge_friction_scale_range,
+            "supply_pressure": supply_pressure_range,
+        }
+        self._setup(num_members, config, config, given, record, capacity, config.time_step, config.max_substep)
+        n = self.num_members
+        path_stroke, path_force = episode_path(config)
+        full_stroke = float(path_stroke[-1])
+        force_scale = float(np.abs(path_force).max())
+        self.peak_limit = weights["peak_limit"]
+        self.scales = np.array(
+            [
+                config.geometry.up_lock_angle,
+                config.geometry.up_lock_angle / config.nominal_time,
+                full_stroke,
+                force_scale,
+                config.actuator.supply_pressure,
+                config.nominal_time,
+                weights["tracking_weight"] * config.time_step / config.nominal_time,
+                TRACKING_BAND * force_scale,
+                weights["peak_penalty"],
+                weights["uplock_bonus"],
+                config.nominal_time,
+                config.duration,
+                config.time_step,
+            ]
+        )
+        self.preview = np.array(PREVIEW) * full_stroke
+        self.ref_stroke = np.tile(path_stroke, (n, 1))
+        self.ref_force = np.tile(path_force, (n, 1))
+        self.member = np.zeros((n, 2))
+        self._values = np.zeros((n, len(OBS_LOW)))
+
+    def pack(self, config: RetractionConfig) -> np.ndarray:
+        return rt.pack_retraction(config)
+
+    def with_knob(self, config: RetractionConfig, name: str, value: float) -> RetractionConfig:
+        loads = config.loads
+        if name in ("pitch_attitude", "load_factor", "airspeed"):
+            return replace(config, loads=replace(loads, **{name: value}))
+        if name == "hinge_friction_scale":
+            nominal = self.config.loads
+            scaled = replace(
+                loads, hinge_viscous=nominal.hinge_viscous * value, hinge_coulomb=nominal.hinge_coulomb * value
+            )
+            return replace(config, loads=scaled)
+        if name == "supply_pressure":
+            return replace(config, actuator=replace(config.actuator, supply_pressure=value))
+        raise ValueError(f"unknown scenario option {name!r}; known: {', '.join(KNOBS)}")
+
+    def _start(self, i: int, config: RetractionConfig) -> None:
+        stroke, force = episode_path(config)
+        self.ref_stroke[i] = stroke
+        self.ref_force[i] = force
+        self.member[i, _LIMIT] = self.peak_limit * float(np.abs(force).max())
+        self.state[i] = rt.retraction_initial_state(config, self.params[i])
+        self.command[i, 0] = 0.0
+
+    def _kernel(self, threaded, mask, fresh):
+        update = _update_threaded if threaded else _update_serial
+        return update(
+            self.state,
+            self.params,
+            self.command,
+            self.scales,
+            self.preview,
+            self.ref_stroke,
+            self.ref_force,
+            self.member,
+            self.steps,
+            self.trajectory,
+            self._values,
+            self.obs,
+            self.sensed,
+            self.reward,
+            self.terminated,
+            mask,
+            fresh,
+            self._bad,
+        )
+
+    def _episode_metrics(self, i, time, series):
+        """:func:`gear_env.simulate.retraction`'s metrics of the episode, the force RMS error and peak pressure."""
+        columns = {name: series[:, k] for k, name in enumerate(RECORD)}
+        result = _retraction_metrics(time, columns, self.configs[i])
+        error = columns["actuator_force"] - columns["reference_force"]
+        result["force_rms_error"] = float(np.sqrt(np.mean(error**2)))
+        result["peak_pressure"] = float(np.abs(columns["load_pressure"]).max())
+        return result
+
+    # Rendering ------------------------------------------------------------------------------------
+
+    def frame(self, i: int, height: int = 400, width: int = 600) -> np.ndarray:
+        """An ``(height, width, 3)`` uint8 picture of member ``i``: the linkage and the force path.
+
+        Left, side view (nose to the right): the airframe line, the trunnion
+        (black), the leg to the axle and the wheel (grey), the actuator from its
+        airframe point to the leg, coloured from blue (no load) to red
+        (``2·F₀``), and the up-lock direction (dashed green).  Right, the
+        force–displacement inset: ``F_ref(y)`` in grey, the path traced so far
+        in red (when recording), the current point in black.
+        """
+        canvas = Canvas(height, width)
+        p = self.params[i]
+        theta = float(self.state[i, rt.THETA])
+        scale = 0.42 * height
+        col0, row0 = 0.12 * width, 0.3 * height
+
+        def at(x, z):
+            return col0 + x * scale, row0 - z * scale
+
+        span = p[rt.AXLE_DISTANCE]
+        canvas.fill(row0 - 0.45 * scale, row0 - 0.45 * scale + 3, 0, 0.62 * width, (150, 150, 150))
+        up = p[rt.UP_LOCK_ANGLE]
+        for k in range(0, 10, 2):
+            a, b = at(*rt.leg_point(up, span * k / 10, 0.0)), at(*rt.leg_point(up, span * (k + 1) / 10, 0.0))
+            canvas.line(*a, *b, (40, 160, 60), 1)
+        axle = at(*rt.leg_point(theta, span, 0.0))
+        canvas.line(*at(0.0, 0.0), *axle, (110, 110, 110), 7)
+        wheel = self.configs[i].geometry.wheel_radius * scale
+        canvas.disc(*axle, wheel, (40, 40, 40))
+        canvas.disc(*axle, 0.45 * wheel, (170, 170, 170))
+        attach = at(p[rt.ATTACH_X], p[rt.ATTACH_Z])
+        leg_end = at(*rt.leg_point(theta, p[rt.LEG_ATTACH_DISTANCE], p[rt.LEG_ATTACH_OFFSET]))
+        force = self.sensed[i, 4]
+        f0 = self.scales[_FORCE_SCALE]
+        canvas.line(*attach, *leg_end, load_colour(abs(force) / (2.0 * f0)), 5)
+        canvas.fill(attach[1] - 5, attach[1] + 5, attach[0] - 5, attach[0] + 5, (0, 0, 0))
+        canvas.disc(*at(0.0, 0.0), 7, (0, 0, 0))
+        # Inset: force against stroke, force axis 0 to 1.5·F₀.
+        left, right, top, bottom = 0.65 * width, 0.97 * width, 0.08 * height, 0.55 * height
+        canvas.fill(bottom, bottom + 2, left, right, (0, 0, 0))
+        canvas.fill(top, bottom, left - 2, left, (0, 0, 0))
+        y_full, f_top = self.scales[_STROKE_SCALE], 1.5 * f0
+
+        def inset(stroke, value):
+            return left + np.asarray(stroke) / y_full * (right - left), bottom - np.asarray(value) / f_top * (
+                bottom - top
+            )
+
+        canvas.points(*inset(self.ref_stroke[i], self.ref_force[i]), (150, 150, 150), 2)
+        if self.record:
+            traced = self.trajectory[: int(self.steps[i]) + 1, i]
+            canvas.points(*inset(traced[:, 1], traced[:, 2]), (220, 40, 40), 2)
+        canvas.points(*inset(self.sensed[i, 3], force), (0, 0, 0), 5)
+        return canvas.image
+
+
+class RetractionEnv(GearEnv):
+    """One actuator-driven retraction; see the module documentation for spaces, reward and episode end.
+
+    Args:
+        config: the retraction (:data:`gear_env.presets.F15_RETRACTION` by default).
+        render_mode: ``None``, ``"rgb_array"`` or ``"human"``.
+        pitch_attitude_range, load_factor_range, airspeed_range,
+            hinge_friction_scale_range, supply_pressure_range: scenario
+            randomization, ``None`` or ``(low, high)``.
+        tracking_weight, peak_penalty, peak_limit, uplock_bonus: the reward (1, 5, 1.1, 1).
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
+    Simulator = RetractionSimulator
+
+
+class RetractionVectorEnv(GearVectorEnv):
+    """``num_envs`` retractions stepped by one batched integrator call; Gymnasium 1.x vector conventions.
+
+    Same spaces, reward, termination and info as :class:`RetractionEnv`;
+    sub-environment ``i`` reset with ``seed=s`` equals ``RetractionEnv.reset(seed=s + i)``
+    (see :class:`gear_env.envs._vector.GearVectorEnv`).
+
+    Args:
+        num_envs: number of sub-environments.
+        config, pitch_attitude_range, ..., uplock_bonus: as :class:`RetractionEnv`.
+        max_episode_steps: self-truncation (default ``config.duration / config.time_step``, 1200).
+        autoreset_mode: ``NEXT_STEP`` (default), ``SAME_STEP`` or ``DISABLED``
+            (reset with ``options={"reset_mask": mask}``).
+        record_metrics: record trajectories for ``info["metrics"]`` and the
+            traced path of the frame (``40·num_envs·(max_episode_steps + 1)``
+            bytes, 197 MB at 4096).
+        render_mode: ``None`` or ``"rgb_array"`` (a tuple of frames).
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 50, "autoreset_mode": AutoresetMode.NEXT_STEP}
+    Simulator = RetractionSimulator

@@ -1,0 +1,413 @@
+"""The retraction environments: Gymnasium and SB3 conformance, exactness against the simulator, vector semantics.
+
+The ``check_*`` helpers here serve ``test_env_actuator.py`` too.
+"""
+
+import math
+import pickle
+import warnings
+from dataclasses import replace
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from gymnasium.vector import AutoresetMode, SyncVectorEnv
+from gymnasium.wrappers import TimeLimit
+from hypothesis import given, settings
+from hypothesis import strategies as hs
+
+import gear_env.envs
+from gear_env import presets, simulate
+from gear_env.envs import RetractionEnv, RetractionVectorEnv
+from gear_env.envs.retraction import INFO_KEYS, TRACKING_BAND
+
+gear_env.envs.register_envs()
+settings.register_profile("env", deadline=None, max_examples=20, derandomize=True)
+
+ENV_ID = "gear_env/Retraction-v0"
+BASE = presets.F15_RETRACTION
+RANDOM = {
+    "pitch_attitude_range": (0.0, 0.3),
+    "load_factor_range": (0.8, 2.0),
+    "airspeed_range": (40.0, 100.0),
+    "hinge_friction_scale_range": (0.5, 2.0),
+    "supply_pressure_range": (1.8e7, 2.2e7),
+}
+SCENARIOS = [pytest.param({}, id="default"), pytest.param(RANDOM, id="randomized")]
+# A short swing, so that episodes terminate at the up-lock within a few hundred steps.
+SHORT = replace(BASE, geometry=replace(BASE.geometry, up_lock_angle=0.15))
+
+
+# Shared checks ------------------------------------------------------------------------------------
+
+
+def check_checkers(env_id, env_class, scenario):
+    """Gymnasium's checker (every warning an error, all render modes) and SB3's on ``env_id``."""
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(gym.make(env_id, **scenario).unwrapped)
+        check_env(gym.make(env_id, render_mode="rgb_array", **scenario).unwrapped)
+        sb3_check_env(env_class(**scenario), warn=True)
+
+
+def check_seeded_runs(env_class, scenario, steps=150):
+    """Two runs with one seed are identical; another seed differs."""
+    actions = np.random.default_rng(1).uniform(-1, 1, (steps, 1))
+    runs = []
+    for _ in range(2):
+        env = env_class(**scenario)
+        obs, _ = env.reset(seed=7)
+        trace = [obs]
+        for a in actions:
+            obs, reward, *_ = env.step(a)
+            trace += [obs, np.float32(reward)]
+        runs.append(np.concatenate([np.ravel(x) for x in trace]))
+    np.testing.assert_array_equal(runs[0], runs[1])
+    assert not np.array_equal(env_class(**scenario).reset(seed=8)[0], env_class(**scenario).reset(seed=7)[0])
+
+
+def check_pickle(env_class, scenario, action=0.3):
+    """A pickled environment continues exactly as the original."""
+    env = env_class(**scenario)
+    env.reset(seed=3)
+    for _ in range(50):
+        env.step(np.array([action]))
+    twin = pickle.loads(pickle.dumps(env))
+    for a in np.linspace(-1, 1, 60):
+        one, two = env.step(np.array([a])), twin.step(np.array([a]))
+        np.testing.assert_array_equal(one[0], two[0])
+        assert one[1:4] == two[1:4]
+
+
+def check_non_finite_action(env_class, vector_class, scenario, bad):
+    """A NaN/inf action raises and leaves every array of the core unchanged."""
+    env, twin = env_class(**scenario), env_class(**scenario)
+    for e in (env, twin):
+        e.reset(seed=5)
+        for _ in range(30):
+            e.step(np.array([0.6]))
+    before = {name: np.copy(value) for name, value in vars(env.core).items() if isinstance(value, np.ndarray)}
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.array([bad], dtype=np.float32))
+    for name, value in before.items():
+        np.testing.assert_array_equal(getattr(env.core, name), value, err_msg=name)
+    one, two = env.step(np.array([-0.4])), twin.step(np.array([-0.4]))
+    np.testing.assert_array_equal(one[0], two[0])
+    vector = vector_class(2)
+    vector.reset(seed=0)
+    state = vector.core.state.copy()
+    with pytest.raises(ValueError, match="finite"):
+        vector.step(np.array([[0.0], [bad]]))
+    np.testing.assert_array_equal(vector.core.state, state)
+
+
+def check_clipping(env_class, steps=40):
+    """Actions beyond ``[-1, 1]`` act as the bound."""
+    results = {}
+    for a in (1.0, 7.5, -1.0, -3.0):
+        env = env_class()
+        env.reset(seed=0)
+        for _ in range(steps):
+            obs, reward, *_ = env.step(np.array([a]))
+        results[a] = (obs, reward, env.core.state.copy())
+    for x, y in ((7.5, 1.0), (-3.0, -1.0)):
+        np.testing.assert_array_equal(results[x][2], results[y][2])
+        np.testing.assert_array_equal(results[x][0], results[y][0])
+        assert results[x][1] == results[y][1]
+    return results
+
+
+def _singles(env_class, n, max_steps, mode, scenario):
+    return SyncVectorEnv([lambda: TimeLimit(env_class(**scenario), max_steps) for _ in range(n)], autoreset_mode=mode)
+
+
+def _compare_metrics(got, expected):
+    # A single env under TimeLimit reports metrics only where it terminates or reaches its duration.
+    if "metrics" in expected:
+        shared = expected["_metrics"]
+        assert got["_metrics"][shared].all()
+        for key, values in expected["metrics"].items():
+            if not key.startswith("_"):
+                np.testing.assert_allclose(got["metrics"][key][shared], values[shared], rtol=1e-12, err_msg=key)
+
+
+def _compare_infos(got, expected, info_keys, ended):
+    for key in info_keys:
+        np.testing.assert_allclose(got[key], expected[key], rtol=1e-12, atol=1e-12, err_msg=key)
+        np.testing.assert_array_equal(got["_" + key], expected["_" + key])
+    assert ("final_info" in got) == ("final_info" in expected)
+    if "final_info" in got:
+        np.testing.assert_array_equal(got["_final_obs"], expected["_final_obs"])
+        for i in np.flatnonzero(got["_final_obs"]):
+            np.testing.assert_allclose(got["final_obs"][i], expected["final_obs"][i], rtol=1e-12, atol=1e-7)
+        for key in info_keys:
+            np.testing.assert_allclose(got["final_info"][key], expected["final_info"][key], rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(got["final_info"]["_metrics"], ended)
+        _compare_metrics(got["final_info"], expected["final_info"])
+    else:
+        np.testing.assert_array_equal(got.get("_metrics", np.zeros_like(ended)), ended)
+        _compare_metrics(got, expected)
+
+
+def check_vector_equals_singles(env_class, vector_class, info_keys, mode, scenario, max_steps, steps, actions):
+    """The vector env equals ``n`` single envs (same seeds) to 1e-12, across autoresets; returns ends seen."""
+    n = actions.shape[1]
+    vector = vector_class(n, max_episode_steps=max_steps, autoreset_mode=mode, **scenario)
+    reference = _singles(env_class, n, max_steps, mode, scenario)
+    assert vector.metadata["autoreset_mode"] == mode
+    assert vector.observation_space == reference.observation_space
+    assert vector.action_space == reference.action_space
+    obs, info = vector.reset(seed=11)
+    ref_obs, ref_info = reference.reset(seed=11)
+    np.testing.assert_allclose(obs, ref_obs, rtol=1e-12, atol=0)
+    _compare_infos(info, ref_info, info_keys, np.zeros(n, dtype=bool))
+    terminations = truncations = 0
+    for k in range(steps):
+        got, expected = vector.step(actions[k]), reference.step(actions[k])
+        np.testing.assert_allclose(got[0], expected[0], rtol=1e-12, atol=1e-7)
+        np.testing.assert_allclose(got[1], expected[1], rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(got[2], expected[2])
+        np.testing.assert_array_equal(got[3], expected[3])
+        _compare_infos(got[4], expected[4], info_keys, got[2] | got[3])
+        assert vector.observation_space.contains(got[0])
+        terminations += int(got[2].sum())
+        truncations += int(got[3].sum())
+    return terminations, truncations
+
+
+def check_disabled_mode(vector_class):
+    """``DISABLED`` autoreset asks for ``reset_mask`` before stepping an ended sub-environment."""
+    vector = vector_class(2, max_episode_steps=3, autoreset_mode=AutoresetMode.DISABLED)
+    vector.reset(seed=0)
+    for _ in range(3):
+        *_, truncated, _ = vector.step(np.zeros((2, 1)))
+    assert truncated.all()
+    with pytest.raises(RuntimeError, match="reset_mask"):
+        vector.step(np.zeros((2, 1)))
+    _, info = vector.reset(options={"reset_mask": np.array([True, False])})
+    assert info["_time"].tolist() == [True, False]
+
+
+def check_frames(env_class, vector_class, action, steps, shape):
+    """``rgb_array`` frames are uint8 of ``shape`` and change with the state; ``render`` without a mode warns."""
+    env = env_class(render_mode="rgb_array")
+    env.reset(seed=0)
+    first = env.render()
+    assert first.shape == shape and first.dtype == np.uint8
+    for _ in range(steps):
+        env.step(np.array([action]))
+    later = env.render()
+    assert later.shape == shape
+    assert np.count_nonzero(np.any(later != first, axis=-1)) > 100
+    with pytest.warns(UserWarning, match="render_mode"):
+        assert env_class().render() is None
+    vector = vector_class(2, render_mode="rgb_array")
+    vector.reset(seed=0)
+    frames = vector.render()
+    assert len(frames) == 2 and frames[0].shape == shape
+
+
+def run_inputs(env, inputs):
+    """Step ``env`` with ``inputs`` until it ends; returns the per-step rewards and the last info."""
+    rewards = []
+    for x in inputs:
+        obs, reward, terminated, truncated, info = env.step(np.array([x]))
+        rewards.append(reward)
+        if terminated or truncated:
+            break
+    return np.array(rewards), info, terminated
+
+
+# Tests --------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("scenario", SCENARIOS)
+def test_gymnasium_and_sb3_checkers(scenario):
+    check_checkers(ENV_ID, RetractionEnv, scenario)
+
+
+def test_registered_make_and_make_vec():
+    env = gym.make(ENV_ID)
+    assert env.spec.max_episode_steps == 1200
+    assert isinstance(env.unwrapped, RetractionEnv)
+    envs = gym.make_vec(ENV_ID, num_envs=3, load_factor_range=(1.0, 2.0))
+    assert isinstance(envs.unwrapped, RetractionVectorEnv)
+    assert envs.unwrapped.max_episode_steps == 1200
+    assert envs.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+
+
+def test_seeded_runs_are_identical():
+    check_seeded_runs(RetractionEnv, RANDOM)
+
+
+def test_pickle_mid_episode_continues_identically():
+    check_pickle(RetractionEnv, RANDOM)
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+def test_non_finite_action_raises_and_changes_nothing(bad):
+    check_non_finite_action(RetractionEnv, RetractionVectorEnv, RANDOM, bad)
+
+
+def test_out_of_range_actions_are_clipped():
+    results = check_clipping(RetractionEnv)
+    assert results[1.0][0][4] > 0.0 > results[-1.0][0][4]  # load pressure follows the servo's sign
+
+
+@pytest.mark.parametrize(
+    ("options", "key"),
+    [
+        ({"mass": 1.0}, "mass"),
+        ({"load_factor": math.nan}, "load_factor"),
+        ({"load_factor": 20.0}, "load_factor"),
+        ({"pitch_attitude": 2.0}, "pitch_attitude"),
+        ({"airspeed": -1.0}, "airspeed"),
+        ({"hinge_friction_scale": -0.5}, "hinge_friction_scale"),
+        ({"supply_pressure": 1.0e5}, "supply_pressure"),  # below the relief band
+        ({"airspeed": True}, "airspeed"),
+        ({"airspeed": "80"}, "airspeed"),
+    ],
+)
+def test_invalid_options_raise_naming_the_key(options, key):
+    with pytest.raises(ValueError, match=key):
+        RetractionEnv().reset(seed=0, options=options)
+
+
+def test_valid_options_pin_the_episode():
+    env = RetractionEnv(**RANDOM)
+    pins = {"pitch_attitude": 0.1, "load_factor": 1.5, "airspeed": 50.0, "hinge_friction_scale": 2.0}
+    _, info = env.reset(seed=0, options=pins | {"supply_pressure": 1.9e7})
+    config = env.core.configs[0]
+    assert (config.loads.pitch_attitude, config.loads.load_factor, config.loads.airspeed) == (0.1, 1.5, 50.0)
+    assert config.loads.hinge_coulomb == 2.0 * BASE.loads.hinge_coulomb
+    assert config.actuator.supply_pressure == 1.9e7
+    # The path is the episode's: the constant-velocity force under these loads.
+    assert info["reference_force"] == pytest.approx(
+        float(simulate.retraction(config, "constant_velocity").series["actuator_force"][0])
+    )
+    env.reset()
+    assert env.core.configs[0].loads.load_factor != 1.5  # a pin lasts one episode
+
+
+def test_invalid_constructor_arguments():
+    with pytest.raises(ValueError, match="load_factor_range"):
+        RetractionEnv(load_factor_range=(2.0, 1.0))
+    with pytest.raises(ValueError, match="load_factor_range"):
+        RetractionEnv(load_factor_range=(1.0, 12.0))  # beyond the config's limit at a corner
+    with pytest.raises(ValueError, match="airspeed_range"):
+        RetractionEnv(airspeed_range=(0.0, math.nan))
+    with pytest.raises(ValueError, match="peak_penalty"):
+        RetractionEnv(peak_penalty=-1.0)
+    with pytest.raises(ValueError, match="config"):
+        RetractionEnv(config=presets.F15_DROP_TEST)
+
+
+@pytest.mark.parametrize("case", ["full", "varying", "turbulent-heavy"])
+def test_episode_reproduces_simulate_retraction(case):
+    config = BASE
+    if case == "full":
+        command = lambda t: 1.0  # noqa: E731
+    elif case == "varying":
+        command = lambda t: 0.6 + 0.5 * math.sin(1.3 * t)  # noqa: E731  (exceeds 1: clipped alike)
+    else:
+        loads = replace(BASE.loads, load_factor=2.0, pitch_attitude=0.25)
+        config = replace(BASE, loads=loads, actuator=replace(BASE.actuator, model="turbulent"))
+        command = lambda t: 0.9  # noqa: E731
+    env = gym.make(ENV_ID, config=config)
+    _, info0 = env.reset(seed=0)
+    dt = config.time_step
+    rewards, info, terminated = run_inputs(env, [command(k * dt + 0.5 * dt) for k in range(1200)])
+    steps = len(rewards)
+    reference = simulate.retraction(replace(config, duration=steps * dt), command=command)
+    core = env.unwrapped.core
+    series = core.trajectory[: steps + 1, 0]
+    np.testing.assert_allclose(series[:, 0], reference.series["angle"], rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(series[:, 2], reference.series["actuator_force"], rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(series[:, 4], reference.series["load_pressure"], rtol=1e-12, atol=1e-6)
+    got, expected = info["metrics"], reference.metrics
+    assert terminated == expected["reached_uplock"]
+    for name in ("retraction_time", "peak_actuator_force", "final_angle", "retraction_work", "peak_pressure"):
+        assert got[name] == pytest.approx(expected[name], rel=1e-12, nan_ok=True), name
+    assert set(INFO_KEYS) <= info.keys() and set(INFO_KEYS) == info0.keys()
+    # The reward is the documented sum: tracking, peak-load excess above the limit, time-graded bonus.
+    f0 = core.scales[3]
+    error = (series[1:, 2] - series[1:, 3]) / (TRACKING_BAND * f0)
+    tracking = -np.sum(error**2) * dt / config.nominal_time
+    limit = 1.1 * np.abs(core.ref_force[0]).max()
+    excess = -5.0 * max(0.0, np.abs(series[:, 2]).max() - max(limit, abs(series[0, 2]))) / f0
+    late = (got["retraction_time"] if terminated else math.inf) - config.nominal_time
+    bonus = 0.0 if not terminated else min(1.0, max(0.0, 1.0 - (steps * dt - config.nominal_time) / 5.0))
+    assert rewards.sum() == pytest.approx(tracking + excess + bonus, rel=1e-9, abs=1e-12)
+    assert (case == "full") == (terminated and late < 0)
+    assert got["force_rms_error"] == pytest.approx(np.sqrt(np.mean((series[:, 2] - series[:, 3]) ** 2)))
+
+
+def test_peak_penalty_charges_the_excess_once():
+    env = RetractionEnv(peak_limit=0.5, tracking_weight=0.0, uplock_bonus=0.0)
+    env.reset(seed=0)
+    rewards, info, terminated = run_inputs(env, [1.0] * 1200)
+    assert terminated
+    f0 = env.core.scales[3]
+    limit = 0.5 * np.abs(env.core.ref_force[0]).max()
+    assert rewards.sum() == pytest.approx(-5.0 * (info["metrics"]["peak_actuator_force"] - limit) / f0, rel=1e-12)
+    assert (rewards <= 0.0).all()
+
+
+def test_non_finite_state_raises():
+    env = RetractionEnv()
+    env.reset(seed=0)
+    env.core.state[0, 1] = math.nan
+    with pytest.raises(FloatingPointError, match="angle_rate=nan"):
+        env.step(np.array([0.0]))
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_vector_env_equals_single_envs_across_autoreset(mode):
+    actions = np.random.default_rng(2).uniform(0.3, 1.3, (300, 3, 1))
+    scenario = dict(RANDOM, config=SHORT)
+    terminations, truncations = check_vector_equals_singles(
+        RetractionEnv, RetractionVectorEnv, INFO_KEYS, mode, scenario, 90, 300, actions
+    )
+    assert terminations >= 3 and truncations >= 1
+
+
+def test_vector_disabled_mode_requires_reset_mask():
+    check_disabled_mode(RetractionVectorEnv)
+
+
+@settings.get_profile("env")
+@given(
+    pitch=hs.floats(-0.3, 0.5),
+    load_factor=hs.floats(0.0, 4.0),
+    airspeed=hs.floats(0.0, 120.0),
+    hinge=hs.floats(0.0, 4.0),
+    model=hs.sampled_from(["compressible", "turbulent"]),
+    pattern=hs.lists(hs.floats(-3.0, 3.0), min_size=1, max_size=20),
+    hold=hs.integers(1, 30),
+)
+def test_random_configs_and_actions_stay_finite_and_in_space(pitch, load_factor, airspeed, hinge, model, pattern, hold):
+    loads = replace(
+        BASE.loads,
+        pitch_attitude=pitch,
+        load_factor=load_factor,
+        airspeed=airspeed,
+        hinge_viscous=BASE.loads.hinge_viscous * hinge,
+        hinge_coulomb=BASE.loads.hinge_coulomb * hinge,
+    )
+    env = RetractionEnv(replace(BASE, loads=loads, actuator=replace(BASE.actuator, model=model)))
+    obs, _ = env.reset(seed=0)
+    assert env.observation_space.contains(obs)
+    for step in range(250):
+        obs, reward, terminated, truncated, info = env.step(np.array([pattern[(step // hold) % len(pattern)]]))
+        assert env.observation_space.contains(obs), obs
+        assert math.isfinite(reward)
+        assert all(math.isfinite(info[key]) for key in INFO_KEYS)
+        if terminated:
+            break
+
+
+def test_rgb_array_frames():
+    check_frames(RetractionEnv, RetractionVectorEnv, 1.0, 200, (400, 600, 3))
