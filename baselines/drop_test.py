@@ -1,0 +1,630 @@
+"""Classical controllers of the semi-active drop test (:mod:`gear_env.envs.drop_test`).
+
+Each controller is designed on the **nominal** model only: the
+:class:`gear_env.params.DropTestConfig` the environment is built with (for the
+Monte-Carlo suite the nominal 10 ft/s drop, not the randomized plants) and the
+observation's fixed calibration (:func:`gear_env.envs.drop_test.observation_scales`).
+What they measure is the observation: stroke, stroke rate, gas pressure, strut
+and ground force, the valve's area, the sprung mass's load factor.
+
+* ``passive``: the best fixed orifice (scipy ``minimize_scalar`` on the nominal drop).
+* ``metering_pin``: orifice area a monotone piecewise-linear function of stroke, knots optimized (scipy).
+* ``force_tracking``: model inversion of the orifice law to a flat, energy-based force target,
+  with wheel-hop damping, valve-lag prediction and a PI correction.
+* ``skyhook``: semi-active skyhook damping of the sprung mass, gain from the python-control
+  linearization, scaled by a one-parameter optimization.
+* ``lqr``: clipped-optimal LQR (python-control ``nlsys`` / ``find_operating_point`` / ``linearize`` /
+  ``lqr``) about the flat-force operating point.
+
+Every semi-active law ends in the same place: a desired strut force, clipped to
+what the orifice can make at the current stroke rate (a semi-active damper only
+dissipates), turned into an area by inverting ``F_hyd = ρ·A_h³/(2·C_d²·A_o²)·ṡ|ṡ|``
+with the predicted stroke rate, and led through the valve's first-order lag.
+"""
+
+import functools
+import math
+import warnings
+
+import numpy as np
+
+from baselines.controller import Controller, register
+from gear_env import units
+from gear_env.envs.drop_test import observation_scales
+from gear_env.metrics import ideal_peak_force
+from gear_env.params.drop import DropTestConfig
+from gear_env.physics import drop as dp
+from gear_env.physics import strut as st
+
+ENV = "DropTest"
+G = units.STANDARD_GRAVITY
+# Observation columns.
+_S, _SD, _P, _FS, _FG, _AREA, _N, _PEAK = range(8)
+
+
+class DropTestController(Controller):
+    """Base of the drop-test controllers: decodes the observation to SI and maps areas to actions.
+
+    Args:
+        config: the nominal drop test.
+        scales: the observation calibration, :func:`gear_env.envs.drop_test.observation_scales`
+            of the environment (default: that of ``config`` without randomization).
+    """
+
+    env_name = ENV
+    obs_dim = 8
+
+    def __init__(self, config: DropTestConfig, scales: dict | None = None):
+        super().__init__(config)
+        self.scales = dict(observation_scales(config) if scales is None else scales)
+        strut, drop = config.strut, config.drop
+        self.area_min, self.area_max = strut.orifice_area_min, strut.orifice_area_max
+        self.dt = config.time_step
+        self.tau = strut.valve_time_constant
+        # Fraction of a commanded change the valve makes within one step.
+        self.alpha = 1.0 - math.exp(-self.dt / self.tau) if self.tau > 0.0 else 1.0
+        self.coefficient_unit = strut.oil_density * strut.hydraulic_area**3 / (2.0 * strut.discharge_coefficient**2)
+        self.piston_area = strut.piston_area
+        self.max_stroke = strut.max_stroke
+        self.sprung_mass, self.unsprung_mass = drop.sprung_mass, drop.unsprung_mass
+        self.tire_stiffness = config.tire.stiffness
+        self.mu, self.cutoff = strut.friction_coefficient, strut.friction_cutoff_speed
+
+    # Decoding --------------------------------------------------------------------------------------
+
+    def decode(self, obs: np.ndarray) -> dict:
+        """The observation batch in SI: stroke, stroke_rate, gas_force, strut_force, ground_force, area, load_factor."""
+        sc = self.scales
+        lo, hi = self.area_min, self.area_max
+        return {
+            "stroke": obs[:, _S] * sc["stroke"],
+            "stroke_rate": obs[:, _SD] * sc["stroke_rate"],
+            "gas_force": obs[:, _P] * sc["gas_pressure"] * self.piston_area,
+            "strut_force": obs[:, _FS] * sc["force"],
+            "ground_force": obs[:, _FG] * sc["force"],
+            "area": lo + 0.5 * (obs[:, _AREA] + 1.0) * (hi - lo),
+            "load_factor": obs[:, _N],
+        }
+
+    def action(self, area: np.ndarray) -> np.ndarray:
+        """Actions of commanded areas (m²), clipped to the valve's range."""
+        area = np.clip(area, self.area_min, self.area_max)
+        return (2.0 * (area - self.area_min) / (self.area_max - self.area_min) - 1.0)[:, None]
+
+    # Orifice law -----------------------------------------------------------------------------------
+
+    def hydraulic_force(self, area, rate):
+        """``F_hyd`` of the orifice law (N)."""
+        return self.coefficient_unit / area**2 * rate * np.abs(rate)
+
+    def area_for(self, force, rate):
+        """Area making hydraulic force ``force`` at stroke rate ``rate``: the inverse of the orifice law.
+
+        Where the force cannot be made by dissipation (opposite sign to the rate, or zero), the
+        largest area; where the rate is (nearly) zero, the smallest (ready for the coming stroke).
+        """
+        q = rate * np.abs(rate)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            area = np.sqrt(self.coefficient_unit * q / force)
+        area = np.where(force * q > 0.0, area, self.area_max)
+        area = np.where(np.abs(rate) < 1e-4, self.area_min, area)
+        return np.clip(np.nan_to_num(area, nan=self.area_max), self.area_min, self.area_max)
+
+    def lead(self, target, area_now):
+        """Command that brings the lagged valve from ``area_now`` to ``target`` at the end of the step."""
+        return area_now + (target - area_now) / self.alpha
+
+
+# Passive ---------------------------------------------------------------------------------------------------
+
+
+@functools.lru_cache(maxsize=32)
+def best_fixed_orifice(configs: tuple[DropTestConfig, ...]) -> float:
+    """The fixed orifice area (m²) with the smallest mean peak ground force over ``configs``, bottoming penalized.
+
+    ``scipy.optimize.minimize_scalar`` (bounded, on ``log A``) over the valve's range, each
+    evaluation one batch of :func:`gear_env.simulate.drop_tests`.  Memoized per scenario set.
+    """
+    from scipy.optimize import minimize_scalar
+
+    from gear_env.simulate import drop_tests
+
+    configs = list(configs)
+
+    def cost(log_area):
+        runs = drop_tests(configs, float(np.exp(log_area)))
+        return float(np.mean([_design_cost(r.metrics) for r in runs]))
+
+    lo, hi = configs[0].strut.orifice_area_min, configs[0].strut.orifice_area_max
+    result = minimize_scalar(cost, bounds=(math.log(lo), math.log(hi)), method="bounded", options={"xatol": 1e-4})
+    return float(np.exp(result.x))
+
+
+def _design_cost(m: dict) -> float:
+    """What the designs minimize: peak ground force in weights, plus 1 W for bottoming (the env's penalty)."""
+    return m["peak_ground_force_W"] + (1.0 if m["bottomed"] else 0.0)
+
+
+@register(ENV)
+class Passive(DropTestController):
+    """The best fixed orifice for the nominal drop, found by optimization (not hand-picked).
+
+    What: a constant area command.  Why: the passive strut every semi-active law must beat.
+    How: :func:`best_fixed_orifice` minimizes the peak ground force (plus a bottoming penalty)
+    over ``log A`` with ``scipy.optimize.minimize_scalar``; memoized per scenario set.
+    """
+
+    name = "passive"
+
+    def __init__(self, config: DropTestConfig, scales: dict | None = None, design_set=None):
+        super().__init__(config, scales)
+        self.area = best_fixed_orifice(tuple(design_set) if design_set else (config,))
+
+    def _act(self, obs):
+        return self.action(np.full(obs.shape[0], self.area))
+
+
+# Force tracking --------------------------------------------------------------------------------------------
+
+
+@register(ENV)
+class ForceTracking(DropTestController):
+    """Model-based force tracking: the orifice opened so that the ground force stays flat at the level that just
+    stops the aircraft in the stroke left.
+
+    What, each step (1 ms):
+
+    1. Estimate: the wheel's deflection and speed from the tire load cell (``δ = F_g/k_t``,
+       ``δ̇`` from its difference, corrected to the step's end with the wheel's acceleration
+       ``(m·g + F_strut − F_g)/m``), the sprung speed ``v₁ = ṡ + δ̇``, the lift from the
+       accelerometer before contact (``n = λ`` in free fall), the sprung mass from
+       ``n·M·g = L + F_strut`` once the strut carries load.
+    2. Target (the ideal constant-force stroke, recomputed online): the flat strut force that
+       stops the sprung mass in the stroke left (to ``(1 − margin)·s_max``) plus the extra tire
+       deflection, ``F = (M·g − L) + ½·M·v₁²/d``; the ground target is ``F + m·g``.
+    3. Wheel ringing: a flat strut force alone leaves the 16 Hz wheel mode undamped and the ground
+       force overshoots.  The strut-force command instead places the wheel: it asks for the wheel
+       acceleration ``−ω²·(δ − δ*) − 2ζω·δ̇`` toward ``δ* = F_g*/k_t``, i.e.
+       ``F_strut* = F_g − m·g + m·a*``, which brings the ground force up to the target critically
+       damped and holds it there.
+    4. PI correction on the strut-force error (measured minus last step's command), for the model
+       mismatch the inversion does not see.
+    5. Inversion: clip ``F_strut*`` to what the orifice can make (semi-active: gas + friction +
+       ``F_hyd`` between the largest and smallest area), subtract the measured gas force and the
+       friction estimate, invert the orifice law at the stroke rate **predicted** at the end of
+       the step, and lead the command through the valve lag (``τ = 2 ms``).
+
+    After the first compression (stroke rate negative) it damps the rebound toward the static load.
+
+    Gains: ``ω = 200 rad/s`` (about twice the wheel-hop frequency), ``ζ = 0.7`` and the stroke
+    ``margin = 5 %`` were chosen by a grid on the **nominal** drop only (ω 40–200, ζ 0.7–1.5,
+    margin 1–6 %: the smallest peak ground force that does not bottom; a smaller margin bottoms,
+    the end of the stroke being gas-limited); the PI gains are small (``K_p = 0.2``,
+    ``K_i = 20 /s``) so that the correction is far slower than the inversion and only removes bias,
+    with anti-windup (it sees only forces the orifice could make).
+    """
+
+    name = "force_tracking"
+    omega = 200.0
+    zeta = 0.7
+    margin = 0.05
+    kp = 0.2
+    ki = 20.0
+    lead_gain = 1.0
+
+    def __init__(self, config: DropTestConfig, scales: dict | None = None, **gains):
+        super().__init__(config, scales)
+        for key, value in gains.items():
+            if not hasattr(type(self), key):
+                raise TypeError(f"unknown gain {key!r}")
+            setattr(self, key, float(value))
+
+    def _reset_state(self, n):
+        self._s_prev_ground = np.zeros(n)
+        self._s_contact = np.zeros(n, dtype=bool)
+        self._s_lift = np.full(n, np.nan)
+        self._s_mass = np.full(n, self.sprung_mass)
+        self._s_command = np.full(n, np.nan)
+        self._s_integral = np.zeros(n)
+        self._s_compressed = np.zeros(n, dtype=bool)
+        self._s_rising = np.zeros(n, dtype=bool)
+
+    def estimates(self, x):
+        """Update the estimators; returns ``(δ, δ̇, v₁, a₂, lift force, sprung mass)`` at the step's end."""
+        m, k = self.unsprung_mass, self.tire_stiffness
+        ground, strut = x["ground_force"], x["strut_force"]
+        contact = ground > 0.0
+        first = contact & ~self._s_contact
+        # Lift from the accelerometer before contact (free fall: n = L/W exactly).
+        unknown = np.isnan(self._s_lift)
+        self._s_lift = np.where(unknown & ~contact, x["load_factor"], self._s_lift)
+        self._s_lift = np.where(np.isnan(self._s_lift), 0.0, self._s_lift)
+        lift_ratio = self._s_lift
+        mass = self._s_mass
+        weight = (mass + m) * G
+        lift = lift_ratio * weight
+        # Sprung mass from n·M·g = L + F_strut, once the strut carries a clear load.
+        loaded = contact & (strut > 0.8 * self.scales["force"]) & (x["load_factor"] > lift_ratio + 0.3)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            estimate = (strut + lift_ratio * m * G) / ((x["load_factor"] - lift_ratio) * G)
+        self._s_mass = np.where(loaded, 0.9 * mass + 0.1 * np.clip(estimate, 0.5 * mass, 2.0 * mass), mass)
+        a2 = G + (strut - ground) / m
+        delta = ground / k
+        rate = (ground - self._s_prev_ground) / (k * self.dt) + 0.5 * self.dt * a2
+        rate = np.where(first, ground / (k * self.dt) + 0.5 * self.dt * a2, rate)
+        rate = np.where(contact, rate, 0.0)
+        self._s_prev_ground = ground.copy()
+        self._s_contact |= contact
+        v1 = x["stroke_rate"] + rate
+        return delta, rate, v1, a2, lift, self._s_mass
+
+    def flat_force(self, x, v1, delta_rate, lift, mass):
+        """The flat ground force that stops the aircraft in the stroke left (N).
+
+        From now on the ground force ramps (tire deflecting, strut nearly locked) from its value
+        ``F_g`` to ``F`` and stays there over the stroke left ``ℓ``; its work must absorb the
+        kinetic energy and the net weight's work over the travel ``ℓ + (F − F_g)/k_t``::
+
+            F·ℓ + (F² − F_g²)/(2k_t) = ½M·v₁² + ½m·δ̇² + W'·(ℓ + (F − F_g)/k_t)
+
+        a quadratic in ``F`` (the ideal of :func:`gear_env.metrics.ideal_peak_force` with the
+        tire's ramp counted as it happens).
+        """
+        m, k = self.unsprung_mass, self.tire_stiffness
+        left = np.maximum((1.0 - self.margin) * self.max_stroke - x["stroke"], 1e-3)
+        ground = x["ground_force"]
+        net = (mass + m) * G - lift
+        energy = 0.5 * mass * np.maximum(v1, 0.0) ** 2 + 0.5 * m * delta_rate**2
+        b = left - net / k
+        c = energy + net * (left - ground / k) + ground**2 / (2.0 * k)
+        return k * (-b + np.sqrt(b * b + 2.0 * np.maximum(c, 0.0) / k))
+
+    def _act(self, obs):
+        x = self.decode(obs)
+        m = self.unsprung_mass
+        delta, delta_rate, v1, a2, lift, mass = self.estimates(x)
+        flat = self.flat_force(x, v1, delta_rate, lift, mass)
+        target_delta = flat / self.tire_stiffness
+        accel = -(self.omega**2) * (delta - target_delta) - 2.0 * self.zeta * self.omega * delta_rate
+        desired = x["ground_force"] - m * G + m * accel
+        # PI on the strut-force error of the last command.
+        error = np.where(np.isnan(self._s_command), 0.0, self._s_command - x["strut_force"])
+        self._s_integral += self.ki * error * self.dt
+        desired = desired + self.kp * error + self._s_integral
+        rate = x["stroke_rate"]
+        self._s_rising |= rate > 0.05
+        self._s_compressed |= self._s_rising & (rate < 0.0)
+        # Rebound: damp toward the static load.
+        static = mass * G - lift
+        desired = np.where(self._s_compressed, np.minimum(static, x["strut_force"]), desired)
+        area, feasible = self.strut_area(x, desired, a2)
+        # Anti-windup: the PI only sees the error of forces the orifice could make.
+        self._s_command = np.where(np.abs(feasible - desired) > 1e-6 * self.scales["force"], np.nan, feasible)
+        self._s_integral = np.where(np.isnan(self._s_command), 0.9 * self._s_integral, self._s_integral)
+        return self.action(area)
+
+    def strut_area(self, x, desired, a2):
+        """Area command for a desired strut force: clip, subtract gas + friction, invert, lead the lag."""
+        rate_now = x["stroke_rate"]
+        a1 = G * (1.0 - x["load_factor"])
+        rate = rate_now + self.dt * (a1 - a2)  # predicted at the step's end
+        other = x["strut_force"] - self.hydraulic_force(x["area"], rate_now)  # gas + friction (+ stop), measured
+        low = other + self.hydraulic_force(self.area_max, rate)
+        high = other + self.hydraulic_force(self.area_min, rate)
+        force = np.clip(desired, np.minimum(low, high), np.maximum(low, high))
+        target = self.area_for(force - other, rate)
+        return (self.lead(target, x["area"]) if self.lead_gain else target), force
+
+
+# Shared design helpers -------------------------------------------------------------------------------------
+
+
+def nominal_drops(controller: Controller, num_envs: int = 1) -> list[dict]:
+    """Metrics of ``num_envs`` nominal drops (the controller's own config) run in the environment.
+
+    The design loop of the feedback laws: a gain may be an array of ``num_envs`` values (one
+    candidate per sub-environment), so that a whole grid is one batch.
+    """
+    from baselines.controller import rollout
+    from gear_env.envs.drop_test import DropTestVectorEnv
+
+    env = DropTestVectorEnv(num_envs, controller.config, record_metrics=True)
+    metrics, _ = rollout(env, controller, seed=0)
+    return metrics
+
+
+def _grid_search(make, grid: np.ndarray, rounds: int = 2) -> float:
+    """The gain of ``grid`` (log-spaced, refined ``rounds`` times around the best) minimizing the nominal
+    :func:`_design_cost`; ``make(gains)`` builds a controller with an array of gains."""
+    grid = np.asarray(grid, dtype=float)
+    best = grid[0]
+    for _ in range(rounds):
+        costs = np.array([_design_cost(m) for m in nominal_drops(make(grid), len(grid))])
+        j = int(np.argmin(costs))
+        best = grid[j]
+        ratio = (grid[1] / grid[0]) if len(grid) > 1 else 2.0
+        grid = best * np.geomspace(1.0 / ratio, ratio, len(grid))
+    return float(best)
+
+
+def design_model(config: DropTestConfig, area: float | None = None):
+    """The two-mass drop model as a python-control ``nlsys`` around the core's :func:`drop_derivatives`.
+
+    States ``z1, v1, z2, v2`` (the valve taken as ideal), inputs ``orifice_area`` (m²) and
+    ``force``, an extra compressive strut force (N) for force-input designs; outputs the strut and
+    ground forces.
+    """
+    import control
+
+    params = dp.pack_drop(config).copy()
+    params[st.VALVE_TIME_CONSTANT] = 0.0
+    mass, wheel = config.drop.sprung_mass, config.drop.unsprung_mass
+    full = np.zeros(len(dp.DROP_STATE))
+    out = np.zeros(len(dp.DROP_STATE))
+
+    def _full(x, u):
+        full[:4] = x
+        full[dp.AREA] = u[0]
+        return full, np.array([u[0]])
+
+    def update(t, x, u, p):
+        state, command = _full(x, u)
+        dp.drop_derivatives(state, params, command, out)
+        d = out[:4].copy()
+        d[1] -= u[1] / mass
+        d[3] += u[1] / wheel
+        return d
+
+    def output(t, x, u, p):
+        state, command = _full(x, u)
+        _, _, gas, hyd, fric, stop, tire = dp.drop_forces(state, params, command)
+        return np.array([gas + hyd + fric + stop + u[1], tire])
+
+    return control.nlsys(
+        update,
+        output,
+        states=["z1", "v1", "z2", "v2"],
+        inputs=["orifice_area", "force"],
+        outputs=["strut_force", "ground_force"],
+        name="drop_test",
+    )
+
+
+@functools.lru_cache(maxsize=32)
+def linearized_drop(config: DropTestConfig, flat_force_W: float | None = None):
+    """Operating point and linearization of :func:`design_model` (python-control).
+
+    With ``flat_force_W`` ``None``: the static equilibrium (``find_operating_point``, the largest
+    orifice, no extra force).  Otherwise the flat-force operating point of a drop: the wheel at rest
+    on the tire at ``F_g = flat_force_W·W`` (``v̇₂ = 0``), mid-stroke, stroke rate ``v₀/√2`` (the
+    speed at half the stroke of a constant deceleration), the orifice area a free input solved for.
+    Returns ``(operating point, StateSpace)``.
+    """
+    import control
+
+    sys = design_model(config)
+    strut, drop = config.strut, config.drop
+    k = config.tire.stiffness
+    if flat_force_W is None:
+        weight = drop.sprung_mass * G * (1.0 - drop.lift_ratio)
+        from gear_env.simulate.strut import static_stroke
+
+        s0 = static_stroke(strut, weight)
+        d0 = drop.weight * (1.0 - drop.lift_ratio) / k
+        op = control.find_operating_point(sys, [s0 + d0, 0.0, d0, 0.0], [strut.orifice_area_max, 0.0])
+    else:
+        force = flat_force_W * drop.weight
+        d0 = force / k
+        s0 = 0.5 * strut.max_stroke
+        v = drop.touchdown_speed / math.sqrt(2.0)
+        decel = (force - drop.weight * (1.0 - drop.lift_ratio)) / drop.sprung_mass
+        with warnings.catch_warnings():
+            # python-control counts the fixed states as constraints and warns; the problem is square.
+            warnings.simplefilter("ignore", UserWarning)
+            op = control.find_operating_point(
+                sys,
+                [s0 + d0, v, d0, 0.0],
+                [strut.orifice_area, 0.0],
+                ix=[0, 1, 3],
+                iu=[1],
+                derivs=[v, -decel, 0.0, 0.0],
+                idx=[1, 3],
+            )
+    linear = control.linearize(sys, op.states, op.inputs)
+    return op, linear
+
+
+# Metering pin ----------------------------------------------------------------------------------------------
+
+#: Knots of the metering pin's profile, evenly spaced over the stroke.
+PIN_KNOTS = 8
+
+
+def pin_profile(params: np.ndarray, config: DropTestConfig) -> np.ndarray:
+    """Log-areas at the knots of a monotone (non-increasing) profile from ``(…, PIN_KNOTS)`` parameters.
+
+    ``params[..., 0]`` is the log-area at full extension, each further entry in ``[0, 1]`` the drop
+    to the next knot as a fraction of a third of the valve's log range.
+    """
+    lo, hi = math.log(config.strut.orifice_area_min), math.log(config.strut.orifice_area_max)
+    steps = np.cumsum(np.asarray(params)[..., 1:], axis=-1) * (hi - lo) / 3.0
+    first = np.asarray(params)[..., :1]
+    return np.clip(np.concatenate([first, first - steps], axis=-1), lo, hi)
+
+
+def pin_area(stroke: np.ndarray, log_knots: np.ndarray, max_stroke: float) -> np.ndarray:
+    """Piecewise-linear (in log-area) interpolation of the knots at ``stroke``, one profile per row."""
+    n = log_knots.shape[-1]
+    u = np.clip(np.asarray(stroke) / max_stroke, 0.0, 1.0) * (n - 1)
+    j = np.minimum(u.astype(int), n - 2)
+    frac = u - j
+    rows = np.arange(log_knots.shape[0]) if log_knots.ndim == 2 else None
+    left = log_knots[rows, j] if rows is not None else log_knots[j]
+    right = log_knots[rows, j + 1] if rows is not None else log_knots[j + 1]
+    return np.exp(left + frac * (right - left))
+
+
+@functools.lru_cache(maxsize=32)
+def best_metering_pin(config: DropTestConfig, seed: int = 0) -> tuple[float, ...]:
+    """Log-areas of the metering pin's knots minimizing the nominal drop's peak ground force (bottoming penalized).
+
+    ``scipy.optimize.differential_evolution`` (vectorized: each generation is one batch of
+    :func:`gear_env.simulate.drop_tests` with the lagged valve), the passive optimum as one member
+    of the first population; only the first compression is simulated.  Memoized per config.
+    """
+    from scipy.optimize import differential_evolution
+
+    from gear_env.simulate import drop_tests
+
+    lo, hi = math.log(config.strut.orifice_area_min), math.log(config.strut.orifice_area_max)
+    t_end = min(config.duration, 3.0 * config.strut.max_stroke / max(config.drop.touchdown_speed, 0.5))
+    smax = config.strut.max_stroke
+
+    def cost(population):
+        population = np.atleast_2d(population.T)
+        knots = pin_profile(population, config)
+        runs = drop_tests([config] * len(knots), lambda t, s: pin_area(s["stroke"], knots, smax), t_end=t_end)
+        over = np.array([max(r.metrics["max_stroke"] / smax - 1.0, 0.0) for r in runs])
+        return np.array([_design_cost(r.metrics) for r in runs]) + 20.0 * over
+
+    passive = math.log(best_fixed_orifice((config,)))
+    bounds = [(lo, hi)] + [(0.0, 1.0)] * (PIN_KNOTS - 1)
+    rng = np.random.default_rng(seed)
+    init = np.column_stack(
+        [rng.uniform(passive - 0.3, min(passive + 1.0, hi), 40)]
+        + [rng.uniform(0.0, 0.4, 40) for _ in range(PIN_KNOTS - 1)]
+    )
+    init[0] = [passive] + [0.0] * (PIN_KNOTS - 1)
+    result = differential_evolution(
+        cost, bounds, init=init, vectorized=True, updating="deferred", maxiter=40, tol=1e-4, seed=seed, polish=False
+    )
+    return tuple(pin_profile(result.x, config).tolist())
+
+
+@register(ENV)
+class MeteringPin(DropTestController):
+    """A metering pin: the orifice area a monotone piecewise-linear function of the measured stroke.
+
+    What: ``A(s)`` interpolated (linear in log-area) between :data:`PIN_KNOTS` knots spread evenly
+    over the stroke, non-increasing (the area closes as the strut slows, keeping the orifice force
+    up).  Why: the classical passive answer to a flat force–stroke curve.  How: the knots are
+    optimized for the nominal drop (:func:`best_metering_pin`, differential evolution), memoized.
+    """
+
+    name = "metering_pin"
+
+    def __init__(self, config: DropTestConfig, scales: dict | None = None):
+        super().__init__(config, scales)
+        self.log_knots = np.array(best_metering_pin(config))
+
+    def _act(self, obs):
+        stroke = obs[:, _S] * self.scales["stroke"]
+        return self.action(pin_area(stroke, self.log_knots, self.max_stroke))
+
+
+# Skyhook ---------------------------------------------------------------------------------------------------
+
+
+@functools.lru_cache(maxsize=32)
+def _skyhook_ratio(config: DropTestConfig) -> float:
+    return _grid_search(lambda r: Skyhook(config, ratio=r), np.geomspace(0.5, 40.0, 24))
+
+
+@register(ENV)
+class Skyhook(ForceTracking):
+    """Semi-active skyhook: the orifice makes the damper force ``c_sky·v₁`` of a damper to the "sky".
+
+    What: desired hydraulic force ``c_sky·v₁`` (``v₁`` the sprung mass's downward speed, from the
+    stroke rate and the tire load cell's rate as in :class:`ForceTracking`) whenever the strut moves
+    with it (``v₁·ṡ > 0``), else the largest area; clipped to what the orifice can make and inverted
+    with the same prediction and lag lead.  Why: the classical semi-active law for the sprung mass.
+    How: ``c_sky = ratio·2·√(k_gas·M)``, the critical damping of the sprung mode of the python-control
+    linearization at the static equilibrium (:func:`linearized_drop`), with ``ratio`` from a
+    log-grid search on the nominal drop (two refinements, one batch each).
+    """
+
+    name = "skyhook"
+
+    def __init__(self, config: DropTestConfig, scales: dict | None = None, ratio=None):
+        DropTestController.__init__(self, config, scales)
+        _, linear = linearized_drop(config)
+        k_gas = -linear.A[1, 0] * config.drop.sprung_mass
+        self.critical = 2.0 * math.sqrt(k_gas * config.drop.sprung_mass)
+        self.ratio = _skyhook_ratio(config) if ratio is None else np.asarray(ratio, dtype=float)
+        self.damping = self.ratio * self.critical
+
+    def _act(self, obs):
+        x = self.decode(obs)
+        delta, delta_rate, v1, a2, lift, mass = self.estimates(x)
+        rate = x["stroke_rate"]
+        other = x["strut_force"] - self.hydraulic_force(x["area"], rate)
+        hydraulic = np.where(v1 * rate > 0.0, self.damping * v1, 0.0)
+        area, _ = self.strut_area(x, other + hydraulic, a2)
+        return self.action(area)
+
+
+# LQR -------------------------------------------------------------------------------------------------------
+
+
+@functools.lru_cache(maxsize=32)
+def lqr_gain(config: DropTestConfig, rho: float) -> np.ndarray:
+    """State-feedback gain ``K`` (strut force per state) of python-control's ``lqr`` on the drop model
+    linearized at the flat-force operating point (force input, Bryson weights, ``R`` scaled by ``rho``)."""
+    import control
+
+    ideal = ideal_peak_force(config)
+    _, linear = linearized_drop(config, 1.12 * ideal / config.drop.weight)
+    a, b = linear.A, linear.B[:, [1]]
+    w, k = config.drop.weight, config.tire.stiffness
+    # Bryson: 0.05 W of ground force, 0.5 m/s of wheel speed, 1 W of strut force; sprung states free.
+    c_ground = np.array([[0.0, 0.0, k, 0.0]])
+    q = c_ground.T @ c_ground / (0.05 * w) ** 2 + np.diag([0.0, 0.0, 0.0, 1.0 / 0.5**2])
+    r = np.array([[rho / w**2]])
+    gain, _, _ = control.lqr(a, b, q, r)
+    return np.asarray(gain).reshape(-1)
+
+
+@functools.lru_cache(maxsize=32)
+def _lqr_rho(config: DropTestConfig) -> float:
+    return _grid_search(lambda r: ClippedLQR(config, rho=r), np.geomspace(1e-3, 1e3, 24))
+
+
+@register(ENV)
+class ClippedLQR(ForceTracking):
+    """Clipped-optimal semi-active LQR about the flat-force operating point.
+
+    What: python-control linearizes the two-mass model (:func:`design_model`, an ``nlsys`` around
+    the core's ``drop_derivatives``) at the operating point of a flat-force stroke
+    (``find_operating_point``: wheel at rest on the tire at 1.12× the ideal force, mid-stroke,
+    orifice area solved for), ``lqr`` gives the strut-force feedback
+    ``F* = F_op − K·(x − x_op)``; the operating force ``F_op`` is the energy-based flat force of
+    :class:`ForceTracking` recomputed online, the state error that of the wheel (tire deflection
+    to ``F_op/k_t``, wheel speed; the sprung states carry no weight, their gains are dropped).  The
+    force is clipped to what the orifice can make (it can only dissipate) and inverted through the
+    orifice law with stroke-rate prediction and the valve-lag lead.
+    How: Bryson weights (0.05 W ground force, 0.5 m/s wheel speed, 1 W strut force), the one scale
+    ``rho`` on ``R`` from a log-grid search on the nominal drop.
+    """
+
+    name = "lqr"
+
+    def __init__(self, config: DropTestConfig, scales: dict | None = None, rho=None):
+        DropTestController.__init__(self, config, scales)
+        self.rho = _lqr_rho(config) if rho is None else np.asarray(rho, dtype=float)
+        gains = np.array([lqr_gain(config, float(r)) for r in np.atleast_1d(self.rho)])
+        self.k_delta, self.k_rate = gains[:, 2], gains[:, 3]
+        if np.ndim(self.rho) == 0:
+            self.k_delta, self.k_rate = float(self.k_delta[0]), float(self.k_rate[0])
+
+    def _act(self, obs):
+        x = self.decode(obs)
+        m = self.unsprung_mass
+        delta, delta_rate, v1, a2, lift, mass = self.estimates(x)
+        flat = self.flat_force(x, v1, delta_rate, lift, mass)
+        desired = flat - m * G - self.k_delta * (delta - flat / self.tire_stiffness) - self.k_rate * delta_rate
+        rate = x["stroke_rate"]
+        self._s_rising |= rate > 0.05
+        self._s_compressed |= self._s_rising & (rate < 0.0)
+        desired = np.where(self._s_compressed, np.minimum(mass * G - lift, x["strut_force"]), desired)
+        area, _ = self.strut_area(x, desired, a2)
+        return self.action(area)

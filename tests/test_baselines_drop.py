@@ -1,0 +1,140 @@
+"""The DropTest baselines: the controller interface, every controller, the benchmark and the issue's targets."""
+
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("control")
+pytest.importorskip("scipy")
+pytest.importorskip("tqdm")
+
+from baselines import benchmark  # noqa: E402
+from baselines.controller import CONTROLLERS, Controller, make_controller, rollout  # noqa: E402
+from gear_env import presets  # noqa: E402
+from gear_env.envs.drop_test import DropTestVectorEnv, observation_scales  # noqa: E402
+
+NAMES = ("passive", "metering_pin", "force_tracking", "skyhook", "lqr")
+RANGES = benchmark.MONTE_CARLO_RANGES
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    """``main(["--quick", "--out", tmp])`` once for the module; its rows by (suite, controller)."""
+    out = tmp_path_factory.mktemp("bench")
+    assert benchmark.main(["--quick", "--out", str(out)]) == 0
+    rows = json.loads((out / "results.json").read_text())
+    return out, {(r["suite"], r["controller"]): r for r in rows}
+
+
+def test_registry_has_every_drop_controller():
+    assert set(NAMES) <= set(CONTROLLERS["DropTest"])
+    for name in NAMES:
+        controller = make_controller("DropTest", name, presets.F15_DROP_TEST)
+        assert isinstance(controller, Controller) and controller.name == name
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_single_and_batched_give_the_same_actions(name):
+    config = presets.F15_DROP_TEST
+    scales = observation_scales(config, RANGES["sink_rate_range"])
+    n = 3
+    env = DropTestVectorEnv(n, config, record_metrics=False, **RANGES)
+    obs, _ = env.reset(seed=7)
+    batched = make_controller("DropTest", name, config, scales=scales)
+    singles = [make_controller("DropTest", name, config, scales=scales) for _ in range(n)]
+    batched.reset(n)
+    for single in singles:
+        single.reset()
+    for _ in range(250):
+        actions = batched.act(obs)
+        assert actions.shape == (n, 1) and actions.dtype == np.float32
+        assert np.all(np.isfinite(actions)) and np.all(np.abs(actions) <= 1.0)
+        for i, single in enumerate(singles):
+            one = single.act(obs[i])
+            assert one.shape == (1,)
+            np.testing.assert_allclose(one, actions[i], rtol=0, atol=1e-6)
+        obs, *_ = env.step(actions)
+        assert np.all(np.isfinite(obs))
+
+
+def test_reset_clears_state():
+    config = presets.F15_DROP_TEST
+    controller = make_controller("DropTest", "force_tracking", config)
+    env = DropTestVectorEnv(1, config, record_metrics=True)
+    first, trace1 = rollout(env, controller, seed=0, history=True)
+    second, trace2 = rollout(env, controller, seed=0, history=True)
+    np.testing.assert_array_equal(trace1, trace2)
+    assert first == second
+
+
+def test_unknown_controller_and_agent_hook():
+    with pytest.raises(KeyError):
+        make_controller("DropTest", "nope", presets.F15_DROP_TEST)
+    with pytest.raises(KeyError, match="agent"):
+        make_controller("DropTest", "agent:nothing", presets.F15_DROP_TEST)
+
+
+def test_results_schema(report):
+    out, rows = report
+    keys = {
+        "env",
+        "suite",
+        "controller",
+        "mean_peak_ground_force_W",
+        "mean_ideal_ratio",
+        "mean_efficiency",
+        "bottoming_rate",
+        "bounce_rate",
+        "mean_max_stroke",
+    }
+    suites = {"nominal", "far25_limit", "far25_reserve", "monte_carlo"}
+    assert {s for s, _ in rows} == suites
+    assert {c for _, c in rows} == set(CONTROLLERS["DropTest"])
+    for row in rows.values():
+        assert keys <= set(row)
+        assert row["env"] == "DropTest"
+        assert np.isfinite(row["mean_peak_ground_force_W"]) and row["mean_peak_ground_force_W"] > 0
+    for name in ("results.md", "results.csv", "drop_force_stroke.png", "drop_time_histories.png"):
+        assert (out / name).stat().st_size > 0
+    assert rows["monte_carlo", "passive"]["num_drops"] >= 32
+
+
+def _peak(rows, suite, name):
+    return rows[suite, name]["mean_peak_ground_force_W"]
+
+
+def test_target_metering_pin_nominal(report):
+    _, rows = report
+    assert _peak(rows, "nominal", "metering_pin") <= 0.95 * _peak(rows, "nominal", "passive")
+    assert rows["nominal", "metering_pin"]["bottoming_rate"] == 0.0
+
+
+def test_target_semi_active_nominal(report):
+    _, rows = report
+    best = min(("force_tracking", "skyhook", "lqr"), key=lambda n: _peak(rows, "nominal", n))
+    assert _peak(rows, "nominal", best) <= 0.90 * _peak(rows, "nominal", "passive")
+    assert rows["nominal", best]["bottoming_rate"] == 0.0
+    # The floor is a floor.
+    assert rows["nominal", best]["mean_ideal_ratio"] > 1.0
+
+
+def test_target_semi_active_monte_carlo(report):
+    _, rows = report
+    best = min(("force_tracking", "skyhook", "lqr"), key=lambda n: _peak(rows, "monte_carlo", n))
+    assert _peak(rows, "monte_carlo", best) <= 0.85 * _peak(rows, "monte_carlo", "passive")
+    assert rows["monte_carlo", best]["bottoming_rate"] <= rows["monte_carlo", "passive"]["bottoming_rate"]
+
+
+def test_passive_is_the_optimum_on_the_nominal_drop():
+    from baselines.drop_test import best_fixed_orifice
+    from gear_env.simulate import drop_tests
+
+    config = presets.F15_DROP_TEST
+    best = best_fixed_orifice((config,))
+    peaks = [r.metrics["peak_ground_force_W"] for r in drop_tests([config] * 3, None)]
+    around = [drop_tests([config], best * f)[0].metrics for f in (0.9, 1.0, 1.1)]
+    assert around[1]["peak_ground_force_W"] <= min(peaks) + 1e-9  # no worse than the preset's orifice
+    assert around[1]["peak_ground_force_W"] <= around[0]["peak_ground_force_W"] + 1e-6 or around[0]["bottomed"]
+    assert around[1]["peak_ground_force_W"] <= around[2]["peak_ground_force_W"] + 1e-6 or around[2]["bottomed"]
+    assert not around[1]["bottomed"]
