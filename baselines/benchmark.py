@@ -1,8 +1,7 @@
 """The benchmark that ranks every controller: ``python -m baselines.benchmark`` (``gear-env-benchmark``).
 
-For each environment (:data:`ENVS`: ``DropTest`` now; ``Retraction`` and ``Actuator`` append
-their own :class:`EnvBench`), each scenario suite runs every registered controller
-(:data:`baselines.controller.CONTROLLERS`, plus any ``agent:<algo>`` passed with
+For each environment (:data:`ENVS`: ``DropTest``, ``Retraction``, ``Actuator``), each scenario
+suite runs every registered controller (:data:`baselines.controller.CONTROLLERS`, plus any ``agent:<algo>`` passed with
 ``--controllers``) on the environment's native vector env, one batch per suite, and writes a
 leaderboard: a terminal table, ``results.md``, ``results.csv``, ``results.json`` (one row per
 ``(env, suite, controller)``) and PNG plots, and checks the issue's targets.
@@ -24,7 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
+from baselines import actuator as _actuator_controllers  # noqa: F401  (registers the Actuator controllers)
 from baselines import drop_test as _drop_controllers  # noqa: F401  (registers the DropTest controllers)
+from baselines import retraction as _retraction_controllers  # noqa: F401  (registers the Retraction controllers)
 from baselines.controller import controller_names, make_controller, rollout
 from gear_env import presets
 
@@ -283,7 +284,7 @@ ENVS: dict[str, EnvBench] = {
     )
 }
 
-#: Columns of the terminal and Markdown tables.
+#: Columns of the terminal and Markdown tables (DropTest; :data:`TABLES` for the others).
 TABLE = (
     ("suite", "suite", "{}"),
     ("controller", "controller", "{}"),
@@ -297,9 +298,16 @@ TABLE = (
 )
 
 
+def _cell(fmt, value):
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "-"
+    return fmt.format(value)
+
+
 def _format(rows, markdown):
-    header = [label for _, label, _ in TABLE]
-    lines = [[fmt.format(row.get(key, "")) for key, _, fmt in TABLE] for row in rows]
+    table = TABLES.get(rows[0]["env"], TABLE) if rows else TABLE
+    header = [label for _, label, _ in table]
+    lines = [[_cell(fmt, row.get(key, "")) for key, _, fmt in table] for row in rows]
     if markdown:
         out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
         return "\n".join(out + ["| " + " | ".join(line) + " |" for line in lines])
@@ -308,6 +316,307 @@ def _format(rows, markdown):
     text.append("  ".join("-" * w for w in widths))
     text += ["  ".join(c.ljust(w) for c, w in zip(line, widths, strict=True)) for line in lines]
     return "\n".join(text)
+
+
+# Retraction ------------------------------------------------------------------------------------------------
+
+_DEG = math.pi / 180.0
+#: The Retraction Monte-Carlo spread: pitch 0-20°, load factor 0.8-1.5, airspeed 60-100 m/s, hinge friction
+#: ×0.5-2, supply 2,700-3,000 psi.
+RETRACTION_MONTE_CARLO_RANGES = {
+    "pitch_attitude_range": (0.0, 20.0 * _DEG),
+    "load_factor_range": (0.8, 1.5),
+    "airspeed_range": (60.0, 100.0),
+    "hinge_friction_scale_range": (0.5, 2.0),
+    "supply_pressure_range": (2700.0 * 6894.757293168361, 3000.0 * 6894.757293168361),
+}
+
+
+def _retraction_config(**loads):
+    from dataclasses import replace
+
+    base = presets.F15_RETRACTION
+    return replace(base, loads=replace(base.loads, **loads))
+
+
+RETRACTION_SUITES = [
+    Suite("nominal", presets.F15_RETRACTION, description="the preset: 12° nose-up, 1 g, 80 m/s"),
+    Suite(
+        "nose_high",
+        presets.F15_RETRACTION,
+        ranges={"pitch_attitude_range": (20.0 * _DEG, 20.0 * _DEG), "load_factor_range": (1.3, 1.3)},
+        description="steep climb-out: 20° nose-up pulling 1.3 g (controllers designed on the nominal)",
+    ),
+    Suite(
+        "high_airspeed",
+        presets.F15_RETRACTION,
+        ranges={"airspeed_range": (100.0, 100.0)},
+        description="late retraction at 100 m/s (195 kt)",
+    ),
+    Suite(
+        "monte_carlo",
+        presets.F15_RETRACTION,
+        num_envs=256,
+        quick_num_envs=16,
+        ranges=RETRACTION_MONTE_CARLO_RANGES,
+        seed=2024,
+        description="256 retractions: pitch 0-20°, load factor 0.8-1.5, airspeed 60-100 m/s, hinge friction "
+        "×0.5-2, supply 2,700-3,000 psi",
+    ),
+]
+
+
+def _retraction_env(suite: Suite, num_envs: int):
+    from gear_env.envs.retraction import RetractionVectorEnv
+
+    return RetractionVectorEnv(num_envs, suite.config, record_metrics=True, **suite.ranges)
+
+
+def _retraction_calibration(suite: Suite) -> dict:
+    return {"scales": _retraction_controllers.observation_scales(suite.config)}
+
+
+def _retraction_summary(metrics: list[dict], suite: Suite | None = None) -> dict:
+    def column(key):
+        return np.array([m[key] for m in metrics], dtype=float)
+
+    times = column("retraction_time")
+    supply = presets.F15_RETRACTION.actuator.supply_pressure
+    if suite is not None:
+        supply = suite.ranges.get("supply_pressure_range", (suite.config.actuator.supply_pressure,))[0]
+    return {
+        "num_episodes": len(metrics),
+        "force_rms_error": float(column("force_rms_error").mean()),
+        "max_force_rms_error": float(column("force_rms_error").max()),
+        "peak_actuator_force": float(column("peak_actuator_force").mean()),
+        "max_peak_actuator_force": float(column("peak_actuator_force").max()),
+        "uplock_rate": float(column("reached_uplock").mean()),
+        "mean_retraction_time": float(np.nanmean(times)) if np.isfinite(times).any() else math.nan,
+        "max_retraction_time": float(np.nanmax(times)) if np.isfinite(times).any() else math.nan,
+        # Largest peak |P_L| over the lowest supply pressure of the suite (conservative under randomization).
+        "peak_pressure_ratio": float(column("peak_pressure").max() / supply),
+    }
+
+
+def _env_row(rows, env, suite, controller):
+    for row in rows:
+        if row["env"] == env and row["suite"] == suite and row["controller"] == controller:
+            return row
+    return None
+
+
+def retraction_targets(rows: list[dict]) -> list[tuple[str, bool, str]]:
+    """Nominal: the LQR tracks the force path with a lower RMS error than the PID; both stow within the
+    nominal time (7 s) with the load pressure within the supply."""
+    pid, lqr = (_env_row(rows, "Retraction", "nominal", n) for n in ("pid", "lqr"))
+    if not (pid and lqr):
+        return []
+    nominal = presets.F15_RETRACTION.nominal_time
+    out = [
+        (
+            "nominal: LQR force RMS error below the PID's",
+            lqr["force_rms_error"] < pid["force_rms_error"],
+            f"lqr {lqr['force_rms_error']:.1f} N vs pid {pid['force_rms_error']:.1f} N",
+        )
+    ]
+    for row in (pid, lqr):
+        ok = row["uplock_rate"] == 1.0 and row["max_retraction_time"] <= nominal and row["peak_pressure_ratio"] <= 1.0
+        out.append(
+            (
+                f"nominal: {row['controller']} stows within {nominal:g} s, pressure within the supply",
+                ok,
+                f"up-lock {row['uplock_rate']:.0%} at {row['mean_retraction_time']:.3f} s, peak pressure "
+                f"{row['peak_pressure_ratio']:.3f} P_s",
+            )
+        )
+    return out
+
+
+def retraction_plots(out: Path, results: dict) -> list[Path]:
+    """The force–displacement path of each controller over ``F_ref`` (nominal) and the force error in time."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    nominal = {k[2]: v for k, v in results.items() if k[:2] == ("Retraction", "nominal") and v["trace"] is not None}
+    if not nominal:
+        return []
+    config = presets.F15_RETRACTION
+    scales = _retraction_controllers.observation_scales(config)
+    fig, axes = plt.subplots(1, 2, figsize=(13, 4.8))
+    first = True
+    for name, value in nominal.items():
+        trace = value["trace"][:, 0]
+        live = np.isfinite(trace[:, -1])
+        stroke = trace[live, 2] * scales["stroke"]
+        force = trace[live, 3] * scales["force"] / 1e3
+        ref = trace[live, 5] * scales["force"] / 1e3
+        t = np.arange(live.sum()) * config.time_step
+        if first:
+            axes[0].plot(stroke, ref, "k--", lw=2, label="F_ref(y)")
+            first = False
+        axes[0].plot(stroke, force, label=name)
+        axes[1].plot(t, force - ref, label=name)
+    axes[0].set_xlabel("stroke y (m)")
+    axes[0].set_ylabel("actuator force (kN)")
+    axes[0].set_title("force-displacement path, nominal retraction")
+    axes[1].set_xlabel("time (s)")
+    axes[1].set_ylabel("F - F_ref (kN)")
+    axes[1].set_title("force error")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    path = out / "retraction_force_displacement.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path]
+
+
+# Actuator --------------------------------------------------------------------------------------------------
+
+
+def _actuator_config(model: str):
+    from dataclasses import replace
+
+    base = presets.PAPER_ACTUATOR_TEST
+    return replace(base, actuator=replace(base.actuator, model=model))
+
+
+ACTUATOR_SUITES = [
+    Suite("paper", _actuator_config("compressible"), ranges={"reference": "paper"},
+          description="compressible plant, the paper's half-sine stroke (4 in)"),
+    Suite("step", _actuator_config("compressible"), ranges={"reference": "step"},
+          description="compressible plant, a 4 in step"),
+    Suite("paper_simple", _actuator_config("simple"), ranges={"reference": "paper"},
+          description="simple plant, the paper's half-sine stroke"),
+    Suite("step_simple", _actuator_config("simple"), ranges={"reference": "step"},
+          description="simple plant, a 4 in step"),
+]  # fmt: skip
+
+
+def _actuator_env(suite: Suite, num_envs: int):
+    from gear_env.envs.actuator import ActuatorVectorEnv
+
+    return ActuatorVectorEnv(num_envs, suite.config, record_metrics=True, **suite.ranges)
+
+
+def _actuator_calibration(suite: Suite) -> dict:
+    return {"scales": _actuator_controllers.observation_scales(suite.config)}
+
+
+def _actuator_summary(metrics: list[dict], suite: Suite | None = None) -> dict:
+    def column(key):
+        return np.array([m[key] for m in metrics], dtype=float)
+
+    return {
+        "num_episodes": len(metrics),
+        "rms_error": float(column("rms_error").mean()),
+        "final_error": float(np.abs(column("final_error")).mean()),
+        "peak_displacement": float(column("peak_displacement").mean()),
+        "peak_pressure": float(column("peak_pressure").max()),
+    }
+
+
+def actuator_targets(rows: list[dict]) -> list[tuple[str, bool, str]]:
+    """The simple-model designs degrade on the compressible plant (RMS error at least 1.5 times the own design's)."""
+    out = []
+    for suite in ("paper", "step"):
+        for law in ("pid", "lqr"):
+            own, simple = (_env_row(rows, "Actuator", suite, n) for n in (law, law + "_simple_design"))
+            if own and simple:
+                ratio = simple["rms_error"] / max(own["rms_error"], 1e-12)
+                out.append(
+                    (
+                        f"{suite}: {law} designed on the simple model degrades on the compressible plant",
+                        ratio >= 1.5,
+                        f"{simple['rms_error'] * 1e3:.2f} mm vs {own['rms_error'] * 1e3:.2f} mm ({ratio:.1f}x)",
+                    )
+                )
+    return out
+
+
+def actuator_plots(out: Path, results: dict) -> list[Path]:
+    """Tracking time histories of every controller, one panel per suite."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    suites = [s for s in ACTUATOR_SUITES if any(k[:2] == ("Actuator", s.name) and v["trace"] is not None
+                                                 for k, v in results.items())]  # fmt: skip
+    if not suites:
+        return []
+    fig, axes = plt.subplots(len(suites), 1, figsize=(10, 3.2 * len(suites)), squeeze=False)
+    for ax, suite in zip(axes[:, 0], suites, strict=True):
+        scales = _actuator_controllers.observation_scales(suite.config)
+        dt = suite.config.duration / math.ceil(suite.config.duration / suite.config.time_step - 1e-9)
+        first = True
+        for (env, name_suite, name), value in results.items():
+            if (env, name_suite) != ("Actuator", suite.name) or value["trace"] is None:
+                continue
+            trace = value["trace"][:, 0]
+            t = np.arange(len(trace)) * dt
+            if first:
+                ax.plot(t, trace[:, 4] * scales["amplitude"] / 0.0254, "k--", lw=2, label="reference")
+                first = False
+            ax.plot(t, trace[:, 1] * scales["amplitude"] / 0.0254, label=name)
+        ax.set_title(suite.description)
+        ax.set_ylabel("displacement (in)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[-1, 0].set_xlabel("time (s)")
+    fig.tight_layout()
+    path = out / "actuator_time_histories.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path]
+
+
+ENVS["Retraction"] = EnvBench(
+    name="Retraction",
+    suites=RETRACTION_SUITES,
+    make_env=_retraction_env,
+    calibration=_retraction_calibration,
+    summarize=_retraction_summary,
+    plots=retraction_plots,
+    targets=retraction_targets,
+    history_suites=("nominal",),
+)
+ENVS["Actuator"] = EnvBench(
+    name="Actuator",
+    suites=ACTUATOR_SUITES,
+    make_env=_actuator_env,
+    calibration=_actuator_calibration,
+    summarize=_actuator_summary,
+    plots=actuator_plots,
+    targets=actuator_targets,
+    history_suites=("paper", "step", "paper_simple", "step_simple"),
+)
+
+TABLES = {
+    "Retraction": (
+        ("suite", "suite", "{}"),
+        ("controller", "controller", "{}"),
+        ("force_rms_error", "F rms err (N)", "{:.1f}"),
+        ("peak_actuator_force", "peak F (N)", "{:.0f}"),
+        ("uplock_rate", "up-lock", "{:.1%}"),
+        ("mean_retraction_time", "time (s)", "{:.3f}"),
+        ("max_retraction_time", "max time (s)", "{:.3f}"),
+        ("peak_pressure_ratio", "P/P_s", "{:.3f}"),
+        ("num_episodes", "episodes", "{}"),
+    ),
+    "Actuator": (
+        ("suite", "suite", "{}"),
+        ("controller", "controller", "{}"),
+        ("rms_error", "rms err (m)", "{:.5f}"),
+        ("final_error", "|final err| (m)", "{:.5f}"),
+        ("peak_displacement", "peak y (m)", "{:.4f}"),
+        ("peak_pressure", "peak P (Pa)", "{:.0f}"),
+        ("num_episodes", "episodes", "{}"),
+    ),
+}
 
 
 def run(envs=None, controllers=None, quick=False, out="results", plots=True, progress=True) -> dict:
@@ -334,7 +643,8 @@ def run(envs=None, controllers=None, quick=False, out="results", plots=True, pro
         env = bench.make_env(suite, suite.size(quick))
         metrics, trace = rollout(env, controller, seed=suite.seed, history=suite.name in bench.history_suites)
         env.close()
-        row = {"env": bench.name, "suite": suite.name, "controller": name, **bench.summarize(metrics)}
+        summary = bench.summarize(metrics, suite) if bench.name != "DropTest" else bench.summarize(metrics)
+        row = {"env": bench.name, "suite": suite.name, "controller": name, **summary}
         row["wall_s"] = time.perf_counter() - t0
         rows.append(row)
         results[(bench.name, suite.name, name)] = {"metrics": metrics, "trace": trace}
@@ -369,7 +679,8 @@ def _write(out: Path, rows, targets, quick):
         lines += [f"## {env}", ""]
         bench = ENVS.get(env)
         if bench:
-            lines += [f"* `{s.name}`: {s.description} ({s.size(quick)} drops)" for s in bench.suites] + [""]
+            unit = "drops" if env == "DropTest" else "episodes"
+            lines += [f"* `{s.name}`: {s.description} ({s.size(quick)} {unit})" for s in bench.suites] + [""]
         lines += [_format([r for r in rows if r["env"] == env], markdown=True), ""]
     if targets:
         lines += ["## Targets", ""]
@@ -377,6 +688,15 @@ def _write(out: Path, rows, targets, quick):
         lines.append("")
     files[2].write_text("\n".join(lines))
     return files
+
+
+def _register_shipped_agents() -> None:
+    """Rank the trained agents shipped in ``agents/policies/`` too, when the RL extra is installed."""
+    try:
+        import agents
+    except ImportError:
+        return
+    agents.register_agents()
 
 
 def main(argv=None) -> int:
@@ -388,6 +708,7 @@ def main(argv=None) -> int:
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     args = parser.parse_args(argv)
     controllers = [c.strip() for c in args.controllers.split(",")] if args.controllers else None
+    _register_shipped_agents()
     report = run(args.env, controllers, args.quick, args.out, plots=not args.no_plots)
     rows = report["rows"]
     for env in dict.fromkeys(r["env"] for r in rows):

@@ -150,8 +150,13 @@ def register_agent(algo: str, loader: Callable) -> None:
 
 
 def controller_names(env_name: str) -> list[str]:
-    """The registered classical controllers of ``env_name`` plus the ``agent:<algo>`` names loadable."""
-    return list(CONTROLLERS.get(env_name, {})) + [AGENT_PREFIX + algo for algo in AGENT_LOADERS]
+    """The registered classical controllers of ``env_name`` plus the ``agent:<algo>`` names loadable for it.
+
+    A loader may declare the environments it has policies for in an ``env_names`` attribute;
+    one without it is offered for every environment.
+    """
+    agents = [algo for algo, loader in AGENT_LOADERS.items() if env_name in getattr(loader, "env_names", (env_name,))]
+    return list(CONTROLLERS.get(env_name, {})) + [AGENT_PREFIX + algo for algo in agents]
 
 
 def make_controller(env_name: str, name: str, config, **calibration) -> Controller:

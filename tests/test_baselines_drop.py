@@ -22,7 +22,7 @@ RANGES = benchmark.MONTE_CARLO_RANGES
 def report(tmp_path_factory):
     """``main(["--quick", "--out", tmp])`` once for the module; its rows by (suite, controller)."""
     out = tmp_path_factory.mktemp("bench")
-    assert benchmark.main(["--quick", "--out", str(out)]) == 0
+    assert benchmark.main(["--quick", "--env", "DropTest", "--out", str(out)]) == 0
     rows = json.loads((out / "results.json").read_text())
     return out, {(r["suite"], r["controller"]): r for r in rows}
 
