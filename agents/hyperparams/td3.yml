@@ -1,0 +1,62 @@
+# TD3 hyperparameters in rl-zoo3's format: one entry per environment id (see ppo.yml for usage).
+#
+# Deterministic actor, target smoothing; exploration by action noise.  For the 1 ms drop test the
+# noise is Ornstein-Uhlenbeck (temporally correlated: SB3's OU with dt 0.01, theta 0.15 drifts over
+# hundreds of steps, i.e. it explores "valve schedules", not 1 ms chatter the valve lag filters out).
+
+gear_env/DropTest-v0:
+  n_envs: 16
+  n_timesteps: !!float 1e6
+  policy: 'MlpPolicy'
+  normalize: "dict(norm_obs=True, norm_reward=True)"
+  buffer_size: 1000000
+  learning_starts: 20000
+  batch_size: 256
+  learning_rate: !!float 1e-3
+  gamma: 0.999
+  tau: 0.005
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: 'ornstein-uhlenbeck'
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[128, 128])"
+  env_kwargs:
+    sink_rate_range: [2.4384, 3.6576]
+    sprung_mass_scale_range: [0.85, 1.15]
+    lift_ratio_range: [0.0, 1.0]
+    friction_coefficient_range: [0.05, 0.15]
+    extended_pressure_scale_range: [0.9, 1.1]
+
+gear_env/Retraction-v0:
+  n_envs: 8
+  n_timesteps: !!float 5e5
+  policy: 'MlpPolicy'
+  normalize: "dict(norm_obs=True, norm_reward=True)"
+  buffer_size: 500000
+  learning_starts: 10000
+  batch_size: 256
+  learning_rate: !!float 1e-3
+  gamma: 0.995
+  tau: 0.005
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: 'normal'
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[256, 256])"
+
+gear_env/Actuator-v0:
+  n_envs: 8
+  n_timesteps: !!float 3e5
+  policy: 'MlpPolicy'
+  normalize: "dict(norm_obs=True, norm_reward=True)"
+  buffer_size: 300000
+  learning_starts: 5000
+  batch_size: 256
+  learning_rate: !!float 1e-3
+  gamma: 0.99
+  tau: 0.005
+  train_freq: 1
+  gradient_steps: 1
+  noise_type: 'normal'
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[256, 256])"

@@ -1,0 +1,608 @@
+"""Train a Stable-Baselines3 agent on a gear_env environment: ``python -m agents.train`` (``gear-env-train``).
+
+Hyperparameters come from the rl-zoo3-format files ``agents/hyperparams/<algo>.yml`` (one entry per
+environment id; the same files work with ``python -m rl_zoo3.train --gym-packages gear_env``); the
+command line overrides them.  Training steps the environment's NATIVE vector env
+(``gym.make_vec(..., autoreset_mode=SAME_STEP)``) through :class:`agents.vec_env.SB3VecEnv`, with
+``VecMonitor`` and, where the YAML says ``normalize``, ``VecNormalize`` (saved with the model).
+
+Every ``--eval-freq`` steps a validation callback runs the current deterministic policy on a fixed
+validation set, the benchmark's own suites (:data:`baselines.benchmark.ENVS`) with seeds offset
+from the benchmark's (:data:`VALIDATION_SEED_OFFSET`) and ``--eval-size`` members for the
+Monte-Carlo suites, and reports the benchmark's figures (DropTest: peak ground force / W, over the
+ideal, efficiency, bottoming rate); the best by mean validation return is kept in ``OUT/best/``.
+
+Writes to ``--out`` (default ``runs/<Env>_<algo>_s<seed>``): ``model.zip``, ``vecnormalize.pkl``
+(with ``normalize``), ``train.json`` (command, seed, timesteps, wall time, speed, hyperparameters,
+observation calibration, validation history and final figures), ``best/`` (the same three files for
+the best validated model), ``checkpoints/`` and, with ``--tensorboard``, TensorBoard logs.
+
+Example::
+
+    python -m agents.train --env gear_env/DropTest-v0 --algo ppo --timesteps 2000000 --seed 0
+"""
+
+import argparse
+import ast
+import importlib
+import json
+import math
+import shlex
+import sys
+import time
+import warnings
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from agents import AgentPolicy, _jsonable, algo_class, env_id_of, env_name
+
+HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
+#: Validation seeds are the benchmark suite's seed plus this: a fixed set, disjoint from the test set.
+VALIDATION_SEED_OFFSET = 100_000
+#: rl-zoo3 keys this trainer cannot honour on a native vector env (per-env gym wrappers, frame stacks).
+UNSUPPORTED = ("frame_stack", "env_wrapper", "vec_env_wrapper", "callback")
+#: Figures printed first in the validation line, when present.
+HEADLINE = (
+    "mean_peak_ground_force_W",
+    "mean_ideal_ratio",
+    "mean_efficiency",
+    "bottoming_rate",
+    "mean_force_rms_error",
+    "mean_peak_actuator_force",
+    "mean_rms_error",
+)
+
+
+# Hyperparameters -------------------------------------------------------------------------------------------
+
+
+def hyperparams_file(algo: str) -> Path:
+    return HYPERPARAMS_DIR / f"{algo}.yml"
+
+
+def load_hyperparams(env_id: str, algo: str, conf_file=None) -> dict:
+    """The YAML entry of ``env_id`` (or ``default``) in ``conf_file`` (default ``agents/hyperparams/<algo>.yml``)."""
+    import yaml
+
+    path = Path(conf_file) if conf_file else hyperparams_file(algo)
+    table = yaml.safe_load(path.read_text()) or {}
+    if env_id in table:
+        return dict(table[env_id])
+    if "default" in table:
+        return dict(table["default"])
+    raise KeyError(f"no hyperparameters for {env_id!r} in {path}")
+
+
+def parse_pairs(items) -> dict:
+    """rl-zoo3's ``key:value`` command-line pairs; values are Python literals when they parse, else strings."""
+    out = {}
+    for item in items or ():
+        key, sep, value = item.partition(":")
+        if not sep:
+            raise ValueError(f"expected key:value, got {item!r}")
+        try:
+            out[key] = ast.literal_eval(value)
+        except (ValueError, SyntaxError):
+            out[key] = value
+    return out
+
+
+def _eval_kwargs(text: str) -> dict:
+    """rl-zoo3 evaluates ``policy_kwargs`` strings; the same names are available here (``nn``, ``th``)."""
+    import torch as th
+    from torch import nn
+
+    return eval(text, {"nn": nn, "th": th, "dict": dict})  # noqa: S307  (trusted config files, as rl-zoo3)
+
+
+def _schedule(value):
+    from stable_baselines3.common.utils import LinearSchedule
+
+    if isinstance(value, str):
+        kind, _, initial = value.partition("_")
+        if kind != "lin":
+            raise ValueError(f"unknown schedule {value!r} (rl-zoo3 knows lin_<value>)")
+        return LinearSchedule(float(initial), 0.0, 1.0)
+    return value
+
+
+@dataclass
+class Setup:
+    """A YAML entry turned into what the trainer needs."""
+
+    algo: str
+    env_id: str
+    n_envs: int
+    n_timesteps: int
+    model_kwargs: dict
+    normalize: dict | None
+    env_kwargs: dict
+    raw: dict = field(default_factory=dict)
+
+
+def prepare(env_id: str, algo: str, hyperparams: dict, n_envs=None, timesteps=None, env_kwargs=None) -> Setup:
+    """Pre-process a YAML entry the way rl-zoo3's ``ExperimentManager`` does (schedules, ``normalize`` with the
+    algorithm's gamma, ``policy_kwargs`` strings, action noise, ``train_freq`` lists)."""
+    raw = dict(hyperparams)
+    hp = dict(hyperparams)
+    bad = [k for k in UNSUPPORTED if k in hp]
+    if bad:
+        raise ValueError(f"{', '.join(bad)}: not supported on the native vector env (use rl_zoo3.train)")
+    hp.pop("monitor_kwargs", None)
+    n = int(n_envs or hp.pop("n_envs", 1))
+    hp.pop("n_envs", None)
+    steps = int(timesteps or float(hp.pop("n_timesteps")))
+    hp.pop("n_timesteps", None)
+    kwargs = dict(hp.pop("env_kwargs", None) or {})
+    if env_kwargs is not None:  # as rl-zoo3: the command line replaces the file's env_kwargs
+        kwargs = dict(env_kwargs)
+    normalize = hp.pop("normalize", False)
+    if isinstance(normalize, str):
+        normalize = _eval_kwargs(normalize)
+    if normalize is True:
+        normalize = {}
+    if isinstance(normalize, dict):
+        normalize = dict(normalize)
+        if "gamma" in hp:
+            normalize["gamma"] = hp["gamma"]
+    else:
+        normalize = None
+    for key in ("learning_rate", "clip_range", "clip_range_vf"):
+        if key in hp:
+            hp[key] = _schedule(hp[key])
+    if isinstance(hp.get("train_freq"), list):
+        hp["train_freq"] = tuple(hp["train_freq"])
+    for key in ("policy_kwargs", "replay_buffer_kwargs"):
+        if isinstance(hp.get(key), str):
+            hp[key] = _eval_kwargs(hp[key])
+    if isinstance(hp.get("replay_buffer_class"), str):
+        hp["replay_buffer_class"] = _import(hp["replay_buffer_class"])
+    if "policy" in hp and "." in str(hp["policy"]):
+        hp["policy"] = _import(hp["policy"])
+    noise = hp.pop("noise_type", None)
+    noise_std = hp.pop("noise_std", None)
+    if noise is not None:
+        from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
+
+        # One action everywhere in this package; SB3 broadcasts the noise over the vector env.
+        cls = OrnsteinUhlenbeckActionNoise if "ornstein-uhlenbeck" in noise else NormalActionNoise
+        if "normal" not in noise and cls is NormalActionNoise:
+            raise ValueError(f"unknown noise_type {noise!r}")
+        hp["action_noise"] = cls(mean=np.zeros(1), sigma=float(noise_std) * np.ones(1))
+    return Setup(algo, env_id, n, steps, hp, normalize, kwargs, raw)
+
+
+def _import(path: str):
+    module, _, name = path.rpartition(".")
+    return getattr(importlib.import_module(module), name)
+
+
+# Environments ----------------------------------------------------------------------------------------------
+
+
+def make_vec_env(env_id: str, n_envs: int, env_kwargs: dict | None = None, record_metrics: bool = False):
+    """The native vector env as an SB3 ``VecEnv`` (``SAME_STEP`` autoreset) under ``VecMonitor``."""
+    import gymnasium as gym
+    from gymnasium.vector import AutoresetMode
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    import gear_env  # noqa: F401  (registers the environments)
+    from agents.vec_env import SB3VecEnv
+
+    kwargs = {k: (tuple(v) if isinstance(v, list) else v) for k, v in (env_kwargs or {}).items()}
+    kwargs.setdefault("record_metrics", record_metrics)
+    vec = gym.make_vec(env_id, num_envs=n_envs, autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
+    return VecMonitor(SB3VecEnv(vec))
+
+
+def _bench(name: str):
+    """The benchmark's :class:`EnvBench` of ``name``, or ``None`` (no baselines, or no suites for it yet)."""
+    try:
+        from baselines import benchmark
+    except ImportError:
+        return None
+    return benchmark.ENVS.get(name)
+
+
+def _ranges(env_kwargs: dict) -> dict:
+    return {k: tuple(v) for k, v in (env_kwargs or {}).items() if k.endswith("_range") and v is not None}
+
+
+def training_calibration(env_id: str, env_kwargs: dict, config=None):
+    """The benchmark's controller calibration of the training environment (JSON-able), or ``None``.
+
+    Stored in ``train.json``: :func:`agents.observation_adapter` maps a suite's observations onto it.
+    """
+    bench = _bench(env_name(env_id))
+    if bench is None:
+        return None
+    from baselines.benchmark import Suite
+
+    config = config if config is not None else bench.suites[0].config
+    try:
+        return _jsonable(bench.calibration(Suite("train", config, ranges=_ranges(env_kwargs))))
+    except Exception as error:  # an environment whose calibration needs more than a suite
+        warnings.warn(f"no observation calibration for {env_id}: {error}", stacklevel=2)
+        return None
+
+
+class Validation:
+    """A fixed validation set: the benchmark's suites of the environment, reseeded, or the training distribution.
+
+    Args:
+        env_id: the environment id.
+        env_kwargs: the training env's kwargs (used only without benchmark suites).
+        size: members of each multi-drop suite (Monte-Carlo), at most the suite's own size.
+        suites: names of the benchmark suites to use (default: all).
+        seed_offset: added to each suite's seed.
+    """
+
+    def __init__(self, env_id, env_kwargs=None, size=64, suites=None, seed_offset=VALIDATION_SEED_OFFSET):
+        self.env_id = env_id
+        self.env_name = env_name(env_id)
+        self.bench = _bench(self.env_name)
+        self.env_kwargs = dict(env_kwargs or {})
+        self.size = int(size)
+        self.seed_offset = int(seed_offset)
+        if self.bench is not None:
+            chosen = [s for s in self.bench.suites if suites is None or s.name in suites]
+            if not chosen:
+                raise ValueError(f"no validation suites {suites!r} in {[s.name for s in self.bench.suites]}")
+            self.suites = [replace(s, seed=s.seed + self.seed_offset) for s in chosen]
+        else:
+            self.suites = None
+
+    def describe(self) -> list[dict]:
+        if self.suites is None:
+            return [{"name": "training_distribution", "num_envs": self.size, "seed": self.seed_offset}]
+        return [{"name": s.name, "num_envs": min(s.num_envs, self.size), "seed": s.seed} for s in self.suites]
+
+    def run(self, policy: AgentPolicy) -> dict:
+        """``{"score": mean validation return (higher is better), "suites": {name: summary + mean_return}}``."""
+        out = {}
+        if self.suites is None:
+            import gymnasium as gym
+
+            kwargs = {k: (tuple(v) if isinstance(v, list) else v) for k, v in self.env_kwargs.items()}
+            env = gym.make_vec(self.env_id, num_envs=self.size, record_metrics=True, **kwargs)
+            controller = policy.controller(None, name="validation")
+            metrics, returns = _episodes(env, controller, self.seed_offset)
+            env.close()
+            summary = {"num_episodes": len(metrics)}
+            for key in metrics[0]:
+                values = np.array([m[key] for m in metrics], dtype=float)
+                summary[f"mean_{key}"] = float(np.nanmean(values)) if np.isfinite(values).any() else math.nan
+            out["training_distribution"] = dict(summary, mean_return=float(np.mean(returns)))
+        else:
+            for suite in self.suites:
+                calibration = self.bench.calibration(suite)
+                controller = policy.controller(suite.config, name="validation", **calibration)
+                env = self.bench.make_env(suite, min(suite.num_envs, self.size))
+                metrics, returns = _episodes(env, controller, suite.seed)
+                env.close()
+                out[suite.name] = dict(self.bench.summarize(metrics), mean_return=float(np.mean(returns)))
+        score = float(np.mean([row["mean_return"] for row in out.values()]))
+        return {"score": score, "suites": out}
+
+
+def _episodes(env, controller, seed):
+    """One episode per member under ``controller``: metrics (as :func:`baselines.controller.rollout`) and returns."""
+    n = env.num_envs
+    obs, _ = env.reset(seed=seed)
+    controller.reset(n)
+    done = np.zeros(n, dtype=bool)
+    returns = np.zeros(n)
+    results = [None] * n
+    while not done.all():
+        obs, reward, terminated, truncated, info = env.step(controller.act(obs))
+        returns += np.where(done, 0.0, reward)
+        ended = (terminated | truncated) & ~done
+        if ended.any():
+            for i in np.flatnonzero(ended):
+                results[i] = {k: v[i].item() for k, v in info["metrics"].items() if not k.startswith("_")}
+            done |= ended
+            controller.reset_envs(ended)
+    return results, returns
+
+
+def headline(figures: dict) -> str:
+    """One line of validation figures."""
+    parts = []
+    for name, row in figures["suites"].items():
+        keys = [k for k in HEADLINE if k in row][:4] or [k for k, v in row.items() if isinstance(v, float)][:3]
+        values = ", ".join(f"{k.removeprefix('mean_')} {_fmt(row[k], k)}" for k in keys)
+        parts.append(f"{name}: {values}")
+    return f"return {figures['score']:.4f} | " + " | ".join(parts)
+
+
+def _fmt(value, key):
+    return f"{value:.1%}" if key.endswith("_rate") else f"{value:.4g}"
+
+
+# Callbacks -------------------------------------------------------------------------------------------------
+
+
+def _validation_callback_class():
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class ValidationCallback(BaseCallback):
+        """Every ``eval_freq`` environment steps: validate, log ``validation/...``, keep the best in ``best_dir``."""
+
+        def __init__(self, validation: Validation, eval_freq: int, best_dir: Path, meta: dict, verbose: int = 1):
+            super().__init__(verbose)
+            self.validation = validation
+            self.eval_freq = int(eval_freq)
+            self.best_dir = Path(best_dir)
+            self.meta = meta
+            self.history: list[dict] = []
+            self.best: dict | None = None
+            self._last = 0
+
+        def _on_step(self) -> bool:
+            if self.eval_freq > 0 and self.num_timesteps - self._last >= self.eval_freq:
+                self.evaluate()
+            return True
+
+        def evaluate(self) -> dict:
+            self._last = self.num_timesteps
+            vec_normalize = self.model.get_vec_normalize_env()
+            policy = AgentPolicy.from_training(
+                self.model, vec_normalize, self.meta["algo"], self.meta["env_id"], self.meta
+            )
+            t0 = time.perf_counter()
+            figures = self.validation.run(policy)
+            entry = {"timesteps": int(self.num_timesteps), "wall_s": time.perf_counter() - t0, **figures}
+            self.history.append(entry)
+            self.logger.record("validation/score", figures["score"])
+            for suite, row in figures["suites"].items():
+                for key, value in row.items():
+                    if isinstance(value, (int, float)) and math.isfinite(value):
+                        self.logger.record(f"validation/{suite}/{key}", value)
+            improved = self.best is None or figures["score"] > self.best["score"]
+            if improved:
+                self.best = entry
+                self.best_dir.mkdir(parents=True, exist_ok=True)
+                self.model.save(self.best_dir / "model.zip")
+                if vec_normalize is not None:
+                    vec_normalize.save(str(self.best_dir / "vecnormalize.pkl"))
+                meta = dict(self.meta, checkpoint="best", num_timesteps=int(self.num_timesteps), validation=entry)
+                (self.best_dir / "train.json").write_text(json.dumps(_clean(meta), indent=2) + "\n")
+            if self.verbose:
+                mark = " (best)" if improved else ""
+                print(f"validation @ {self.num_timesteps:,} steps: {headline(figures)}{mark}", flush=True)
+            return entry
+
+    return ValidationCallback
+
+
+def _clean(value):
+    """JSON-safe: NaN and infinities as ``None``, NumPy values as Python ones."""
+    value = _jsonable(value)
+    if isinstance(value, dict):
+        return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_clean(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+# Training --------------------------------------------------------------------------------------------------
+
+
+def train(
+    env_id: str = "gear_env/DropTest-v0",
+    algo: str = "ppo",
+    timesteps: int | None = None,
+    seed: int = 0,
+    n_envs: int | None = None,
+    out=None,
+    tensorboard=None,
+    conf_file=None,
+    hyperparams: dict | None = None,
+    env_kwargs: dict | None = None,
+    eval_freq: int | None = None,
+    eval_size: int = 64,
+    eval_suites=None,
+    checkpoint_freq: int | None = None,
+    progress: bool = True,
+    verbose: int = 1,
+    device: str = "cpu",
+    torch_threads: int | None = 1,
+    command: str | None = None,
+) -> dict:
+    """Train ``algo`` on ``env_id``; returns the ``train.json`` record (also written to ``out``).
+
+    Args:
+        env_id: a registered id (``gear_env/DropTest-v0``) or the short name (``DropTest``).
+        algo: ``ppo``, ``sac`` or ``td3``.
+        timesteps: environment steps (default: the YAML's ``n_timesteps``).
+        seed: seeds torch, NumPy and the environment (member ``i`` gets ``seed + i``).
+        n_envs: vector env members (default: the YAML's ``n_envs``).
+        out: output directory (default ``runs/<Env>_<algo>_s<seed>``).
+        tensorboard: a TensorBoard log directory, or ``None``.
+        conf_file: the YAML file (default ``agents/hyperparams/<algo>.yml``).
+        hyperparams: overrides of YAML keys (rl-zoo3's ``--hyperparams``).
+        env_kwargs: replaces the YAML's ``env_kwargs`` (rl-zoo3's ``--env-kwargs``).
+        eval_freq: validate every this many environment steps (default ``timesteps // 10``; 0: only at the end).
+        eval_size: members of each Monte-Carlo validation suite.
+        eval_suites: the benchmark suites to validate on (default all).
+        checkpoint_freq: checkpoint every this many steps (default ``timesteps // 5``; 0: none).
+        progress: SB3's progress bar (tqdm + rich).
+        verbose: SB3 verbosity (1: the logger table) and the validation lines.
+        device: torch device.
+        torch_threads: ``torch.set_num_threads`` (default 1: these networks are small, and intra-op threads
+            fighting the simulator's and other processes' threads cost up to 30x on a 2-core machine;
+            ``None`` leaves torch's default).
+        command: the command line recorded in ``train.json``.
+    """
+    import gymnasium
+    import stable_baselines3 as sb3
+    import torch
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    if torch_threads:
+        torch.set_num_threads(int(torch_threads))
+    env_id = env_id_of(env_id)
+    algo = algo.lower()
+    cls = algo_class(algo)
+    raw = load_hyperparams(env_id, algo, conf_file)
+    raw.update(hyperparams or {})
+    setup = prepare(env_id, algo, raw, n_envs=n_envs, timesteps=timesteps, env_kwargs=env_kwargs)
+    out = Path(out or f"runs/{env_name(env_id)}_{algo}_s{seed}")
+    out.mkdir(parents=True, exist_ok=True)
+
+    env = make_vec_env(env_id, setup.n_envs, setup.env_kwargs)
+    if setup.normalize is not None:
+        env = VecNormalize(env, **setup.normalize)
+    vec_config = getattr(env.unwrapped.env, "config", None) if hasattr(env.unwrapped, "env") else None
+    calibration = training_calibration(env_id, setup.env_kwargs, vec_config)
+
+    if tensorboard:
+        try:
+            import tensorboard as _tb  # noqa: F401
+        except ImportError:
+            warnings.warn("tensorboard is not installed; training without TensorBoard logs", stacklevel=2)
+            tensorboard = None
+    if progress:
+        try:
+            import rich  # noqa: F401
+            import tqdm  # noqa: F401
+        except ImportError:
+            warnings.warn("the progress bar needs tqdm and rich; training without it", stacklevel=2)
+            progress = False
+
+    kwargs = dict(setup.model_kwargs)
+    policy = kwargs.pop("policy", "MlpPolicy")
+    tb_log = str(tensorboard) if tensorboard else None
+    model = cls(policy, env, seed=seed, device=device, verbose=verbose, tensorboard_log=tb_log, **kwargs)
+
+    meta = {
+        "env_id": env_id,
+        "env_name": env_name(env_id),
+        "algo": algo,
+        "seed": int(seed),
+        "timesteps": int(setup.n_timesteps),
+        "n_envs": setup.n_envs,
+        "torch_threads": torch.get_num_threads(),
+        "command": command or f"agents.train.train(env_id={env_id!r}, algo={algo!r}, seed={seed})",
+        "conf_file": str(conf_file or hyperparams_file(algo)),
+        "hyperparams": _clean(raw),
+        "env_kwargs": _clean(setup.env_kwargs),
+        "normalize": _clean(setup.normalize),
+        "calibration": calibration,
+        "versions": {
+            "stable_baselines3": sb3.__version__,
+            "torch": torch.__version__,
+            "gymnasium": gymnasium.__version__,
+            "python": sys.version.split()[0],
+        },
+    }
+    validation = Validation(env_id, setup.env_kwargs, size=eval_size, suites=eval_suites)
+    meta["validation_set"] = validation.describe()
+    eval_freq = max(setup.n_timesteps // 10, 1) if eval_freq is None else int(eval_freq)
+    checkpoint_freq = max(setup.n_timesteps // 5, 1) if checkpoint_freq is None else int(checkpoint_freq)
+    validator = _validation_callback_class()(validation, eval_freq, out / "best", meta, verbose=verbose)
+    callbacks = [validator]
+    if checkpoint_freq > 0:
+        callbacks.append(
+            CheckpointCallback(
+                save_freq=max(checkpoint_freq // setup.n_envs, 1),
+                save_path=str(out / "checkpoints"),
+                name_prefix="model",
+                save_vecnormalize=setup.normalize is not None,
+            )
+        )
+
+    start = time.perf_counter()
+    model.learn(setup.n_timesteps, callback=CallbackList(callbacks), progress_bar=progress, tb_log_name=algo)
+    wall = time.perf_counter() - start
+    validation_wall = sum(h["wall_s"] for h in validator.history)
+    final = (
+        validator.history[-1]
+        if validator.history and validator.history[-1]["timesteps"] == model.num_timesteps
+        else None
+    )
+    if final is None:
+        final = validator.evaluate()
+
+    model.save(out / "model.zip")
+    files = [str(out / "model.zip")]
+    if setup.normalize is not None:
+        env.save(str(out / "vecnormalize.pkl"))
+        files.append(str(out / "vecnormalize.pkl"))
+    env.close()
+    record = dict(
+        meta,
+        num_timesteps=int(model.num_timesteps),
+        wall_time_s=wall,
+        validation_wall_s=validation_wall,
+        env_steps_per_s=model.num_timesteps / max(wall - validation_wall, 1e-9),
+        validation={"final": final, "best": validator.best, "history": validator.history},
+        files=files + [str(out / "train.json"), str(out / "best")],
+    )
+    (out / "train.json").write_text(json.dumps(_clean(record), indent=2) + "\n")
+    return _clean(record)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="gear-env-train", description=__doc__.splitlines()[0])
+    parser.add_argument("--env", default="gear_env/DropTest-v0", help="environment id or name (DropTest)")
+    parser.add_argument("--algo", default="ppo", choices=("ppo", "sac", "td3"))
+    parser.add_argument("--timesteps", type=int, help="environment steps (default: the YAML's n_timesteps)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--n-envs", type=int, help="vector env members (default: the YAML's n_envs)")
+    parser.add_argument("--out", help="output directory (default runs/<Env>_<algo>_s<seed>)")
+    parser.add_argument("--tensorboard", nargs="?", const="", help="TensorBoard logs (default directory OUT/tb)")
+    parser.add_argument("--conf-file", help="rl-zoo3-format YAML (default agents/hyperparams/<algo>.yml)")
+    parser.add_argument("--hyperparams", nargs="+", default=(), metavar="KEY:VALUE", help="override YAML keys")
+    parser.add_argument("--env-kwargs", nargs="+", metavar="KEY:VALUE", help="replace the YAML's env_kwargs")
+    parser.add_argument("--eval-freq", type=int, help="validate every N env steps (default timesteps/10; 0: at end)")
+    parser.add_argument("--eval-size", type=int, default=64, help="Monte-Carlo validation members (default 64)")
+    parser.add_argument("--eval-suites", help="comma-separated benchmark suites to validate on (default all)")
+    parser.add_argument("--checkpoint-freq", type=int, help="checkpoint every N env steps (default timesteps/5)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--verbose", type=int, default=1)
+    parser.add_argument("--device", default="cpu")
+    parser.add_argument("--torch-threads", type=int, default=1, help="torch intra-op threads (default 1; 0: torch's)")
+    args = parser.parse_args(argv)
+    command = shlex.join(["python", "-m", "agents.train", *(sys.argv[1:] if argv is None else argv)])
+    out = args.out or f"runs/{env_name(env_id_of(args.env))}_{args.algo}_s{args.seed}"
+    tensorboard = None if args.tensorboard is None else (args.tensorboard or str(Path(out) / "tb"))
+    record = train(
+        env_id=args.env,
+        algo=args.algo,
+        timesteps=args.timesteps,
+        seed=args.seed,
+        n_envs=args.n_envs,
+        out=out,
+        tensorboard=tensorboard,
+        conf_file=args.conf_file,
+        hyperparams=parse_pairs(args.hyperparams),
+        env_kwargs=None if args.env_kwargs is None else parse_pairs(args.env_kwargs),
+        eval_freq=args.eval_freq,
+        eval_size=args.eval_size,
+        eval_suites=args.eval_suites.split(",") if args.eval_suites else None,
+        checkpoint_freq=args.checkpoint_freq,
+        progress=not args.no_progress,
+        verbose=args.verbose,
+        device=args.device,
+        torch_threads=args.torch_threads or None,
+        command=command,
+    )
+    final = record["validation"]["final"]
+    print(f"\ntrained {record['algo']} on {record['env_id']}: {record['num_timesteps']:,} steps in "
+          f"{record['wall_time_s']:.1f} s ({record['env_steps_per_s']:,.0f} env-steps/s)")  # fmt: skip
+    print(f"final validation: {headline(final)}")
+    best = record["validation"]["best"]
+    if best is not None:
+        print(f"best validation (@ {best['timesteps']:,} steps, {out}/best): {headline(best)}")
+    print(f"wrote {out}/model.zip, train.json" + (", vecnormalize.pkl" if record["normalize"] is not None else ""))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,248 @@
+"""The RL agents' infrastructure: YAML hyperparameters, training, save/load, validation, evaluation, rl-zoo3."""
+
+import inspect
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import gear_env  # noqa: F401  (registers the environments)
+
+pytest.importorskip("stable_baselines3")
+yaml = pytest.importorskip("yaml")
+torch = pytest.importorskip("torch")
+
+import agents  # noqa: E402
+from agents import train as agent_train  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+DROP = "gear_env/DropTest-v0"
+#: Short episodes and a sink-rate spread (so the training calibration differs from the nominal suite's).
+FAST_KWARGS = {"max_episode_steps": 100, "sink_rate_range": [2.4384, 3.6576], "lift_ratio_range": [0.0, 1.0]}
+#: Validation on the nominal drop and a 4-drop Monte-Carlo batch only.
+FAST_EVAL = {"eval_size": 4, "eval_suites": ["nominal", "monte_carlo"], "progress": False, "verbose": 0}
+SMALL = {
+    "ppo": {"n_steps": 128, "batch_size": 128, "n_epochs": 2},
+    "sac": {"learning_starts": 400, "buffer_size": 5000, "batch_size": 64},
+    "td3": {"learning_starts": 400, "buffer_size": 5000, "batch_size": 64},
+}
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _one_torch_thread():
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+@pytest.fixture(autouse=True)
+def _restore_agent_registry():
+    """Agents registered by a test must not leak into other modules' benchmark runs."""
+    from baselines.controller import AGENT_LOADERS
+
+    before = dict(AGENT_LOADERS)
+    yield
+    AGENT_LOADERS.clear()
+    AGENT_LOADERS.update(before)
+
+
+@pytest.fixture(scope="module")
+def ppo_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ppo_run")
+    record = agent_train.train(
+        DROP, "ppo", timesteps=2048, seed=0, n_envs=4, out=out, hyperparams=SMALL["ppo"], env_kwargs=FAST_KWARGS,
+        eval_freq=1024, checkpoint_freq=1024, **FAST_EVAL,
+    )  # fmt: skip
+    return out, record
+
+
+def _raw_observations(num_envs=4, steps=30, seed=5):
+    env = gym.make_vec(DROP, num_envs=num_envs, sink_rate_range=(2.4, 3.6))
+    obs, _ = env.reset(seed=seed)
+    for _ in range(steps):
+        obs, *_ = env.step(np.full((num_envs, 1), 0.2, dtype=np.float32))
+    env.close()
+    return obs
+
+
+# Hyperparameter files ---------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("algo", agents.ALGOS)
+def test_yaml_covers_every_registered_id_with_valid_keys(algo):
+    table = yaml.safe_load(agent_train.hyperparams_file(algo).read_text())
+    ids = [env_id for env_id in gym.registry if env_id.startswith("gear_env/")]
+    assert DROP in ids
+    assert set(ids) <= set(table), f"{algo}.yml misses {set(ids) - set(table)}"
+    cls = agents.algo_class(algo)
+    accepted = set(inspect.signature(cls.__init__).parameters)
+    for env_id in ids:
+        entry = table[env_id]
+        assert {"n_timesteps", "policy", "gamma", "normalize"} <= set(entry)
+        setup = agent_train.prepare(env_id, algo, entry)
+        assert set(setup.model_kwargs) <= accepted, set(setup.model_kwargs) - accepted
+        assert setup.normalize is not None and setup.normalize["gamma"] == entry["gamma"]
+        assert setup.n_envs >= 1 and setup.n_timesteps > 0
+    assert table[DROP]["gamma"] >= 0.999
+
+
+# Training ---------------------------------------------------------------------------------------------------
+
+
+def test_ppo_training_writes_model_normalization_and_record(ppo_run):
+    out, record = ppo_run
+    for name in ("model.zip", "vecnormalize.pkl", "train.json", "best/model.zip", "best/vecnormalize.pkl"):
+        assert (out / name).exists(), name
+    assert list((out / "checkpoints").glob("model_*_steps.zip"))
+    saved = json.loads((out / "train.json").read_text())
+    assert saved["algo"] == "ppo" and saved["env_id"] == DROP and saved["seed"] == 0
+    assert saved["num_timesteps"] == 2048 and saved["wall_time_s"] > 0 and saved["env_steps_per_s"] > 0
+    assert saved["calibration"]["scales"]["stroke_rate"] > 0
+    final = saved["validation"]["final"]["suites"]
+    assert set(final) == {"nominal", "monte_carlo"}
+    for key in ("mean_peak_ground_force_W", "mean_ideal_ratio", "mean_efficiency", "bottoming_rate", "mean_return"):
+        assert np.isfinite(final["monte_carlo"][key]), key
+    assert final["monte_carlo"]["num_drops"] == 4
+    history = saved["validation"]["history"]
+    assert [h["timesteps"] for h in history] == [1024, 2048]
+    assert saved["validation"]["best"]["score"] == max(h["score"] for h in history)
+    assert record["validation"]["final"]["score"] == saved["validation"]["final"]["score"]
+
+
+@pytest.mark.parametrize("algo", ["sac", "td3"])
+def test_off_policy_training_smoke(algo, tmp_path):
+    record = agent_train.train(
+        DROP, algo, timesteps=1200, seed=1, n_envs=4, out=tmp_path, hyperparams=SMALL[algo], env_kwargs=FAST_KWARGS,
+        eval_freq=0, checkpoint_freq=0, **dict(FAST_EVAL, eval_suites=["nominal"]),
+    )  # fmt: skip
+    assert record["num_timesteps"] == 1200
+    assert (tmp_path / "model.zip").exists() and (tmp_path / "vecnormalize.pkl").exists()
+    policy = agents.load(tmp_path)
+    assert policy.algo == algo
+    action, _ = policy.predict(_raw_observations())
+    assert action.shape == (4, 1) and np.all(np.abs(action) <= 1)
+
+
+def test_training_is_reproducible_with_a_seed(tmp_path):
+    def run(out):
+        agent_train.train(
+            DROP, "ppo", timesteps=512, seed=3, n_envs=4, out=out, hyperparams=SMALL["ppo"], env_kwargs=FAST_KWARGS,
+            eval_freq=0, checkpoint_freq=0, **dict(FAST_EVAL, eval_suites=["nominal"]),
+        )  # fmt: skip
+        return agents.load(out)
+
+    a, b = run(tmp_path / "a"), run(tmp_path / "b")
+    for x, y in zip(a.model.policy.parameters(), b.model.policy.parameters(), strict=True):
+        torch.testing.assert_close(x, y, rtol=0, atol=0)
+    np.testing.assert_array_equal(a.obs_mean, b.obs_mean)
+
+
+# Save / load ------------------------------------------------------------------------------------------------
+
+
+def test_loaded_policy_matches_sb3_with_its_normalization(ppo_run):
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    out, _ = ppo_run
+    policy = agents.load(out)
+    assert policy.algo == "ppo" and policy.env_id == DROP and policy.obs_mean is not None
+    assert np.abs(policy.obs_mean).max() > 0.01  # the statistics are learned, not the identity
+    venv = agent_train.make_vec_env(DROP, 4, {"max_episode_steps": 10})
+    reference = VecNormalize.load(str(out / "vecnormalize.pkl"), venv)
+    reference.training = False
+    model = PPO.load(out / "model.zip", device="cpu")
+    raw = _raw_observations()
+    expected, _ = model.predict(reference.normalize_obs(raw), deterministic=True)
+    actions, state = policy.predict(raw, deterministic=True)
+    assert state is None
+    np.testing.assert_array_equal(actions, expected)
+    np.testing.assert_allclose(policy(raw[0]), expected[0], atol=1e-6)  # one observation (BLAS rounding aside)
+    venv.close()
+    # The best model loads from its own directory, by the same code.
+    assert agents.load(out / "best").predict(raw)[0].shape == (4, 1)
+
+
+def test_registered_agent_is_a_benchmark_controller(ppo_run):
+    from baselines import benchmark
+    from baselines.controller import AGENT_LOADERS, make_controller
+
+    out, _ = ppo_run
+    names = agents.register_agents([("smoke", out)])
+    assert names == ["agent:smoke"] and "DropTest" in AGENT_LOADERS["smoke"].env_names
+    suite = next(s for s in benchmark.DROP_SUITES if s.name == "nominal")
+    calibration = benchmark.ENVS["DropTest"].calibration(suite)
+    controller = make_controller("DropTest", "agent:smoke", suite.config, **calibration)
+    assert controller.name == "agent:smoke" and controller.obs_dim == 8
+    raw = _raw_observations()
+    assert controller.act(raw).shape == (4, 1) and controller.act(raw[0]).shape == (1,)
+    # Trained on sink rates up to 3.66 m/s, tested on the 3.05 m/s nominal: the stroke-rate entry is rescaled.
+    adapt = agents.observation_adapter("DropTest", agents.load(out).calibration, calibration)
+    assert adapt is not None and adapt.factor[1] < 1.0 and adapt.factor[0] == 1.0
+
+
+# Evaluation -------------------------------------------------------------------------------------------------
+
+
+def test_validation_is_deterministic(ppo_run):
+    out, _ = ppo_run
+    policy = agents.load(out)
+    validation = agent_train.Validation(DROP, size=4, suites=["nominal", "monte_carlo"])
+    first, second = validation.run(policy), validation.run(policy)
+    assert first == second
+    other = agent_train.Validation(DROP, size=4, suites=["monte_carlo"], seed_offset=7).run(policy)
+    assert other["suites"]["monte_carlo"] != first["suites"]["monte_carlo"]
+
+
+def test_evaluate_ranks_agents_with_the_baselines(ppo_run, tmp_path, capsys):
+    from agents import evaluate
+
+    out, _ = ppo_run
+    assert evaluate.main(["--agent", f"mine={out}", "--quick", "--baselines", "passive", "--out", str(tmp_path),
+                          "--no-plots", "--no-progress"]) == 0  # fmt: skip
+    rows = json.loads((tmp_path / "results.json").read_text())
+    suites = {r["suite"] for r in rows}
+    assert {r["controller"] for r in rows} == {"passive", "agent:mine"}
+    assert len(rows) == 2 * len(suites) and "monte_carlo" in suites
+    targets = json.loads((tmp_path / "agent_targets.json").read_text())
+    assert len(targets) == 2 and all(t["target"].startswith("agent:mine") for t in targets)
+    assert "agent:mine" in capsys.readouterr().out
+
+
+# Packaging and rl-zoo3 --------------------------------------------------------------------------------------
+
+
+def _env():
+    return dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")])))
+
+
+def test_import_gear_env_does_not_import_agents_and_agents_is_light():
+    code = (
+        "import sys, gear_env; assert 'agents' not in sys.modules; "
+        "import agents; assert 'torch' not in sys.modules and 'stable_baselines3' not in sys.modules"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, env=_env(), cwd=ROOT, timeout=60)
+
+
+def test_rl_zoo3_trains_with_our_yaml(tmp_path):
+    pytest.importorskip("rl_zoo3")
+    command = [
+        sys.executable, "-m", "rl_zoo3.train", "--gym-packages", "gear_env", "--env", DROP, "--algo", "ppo",
+        "--conf-file", str(ROOT / "agents/hyperparams/ppo.yml"), "-n", "256", "--seed", "0", "--device", "cpu",
+        "--hyperparams", "n_envs:2", "n_steps:128", "batch_size:64", "n_epochs:1",
+        "--env-kwargs", "max_episode_steps:50", "--eval-freq", "-1", "-f", str(tmp_path), "--verbose", "0",
+    ]  # fmt: skip
+    result = subprocess.run(command, env=_env(), cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
+    (run,) = (tmp_path / "ppo").iterdir()
+    assert (run / "gear_env-DropTest-v0.zip").exists()
+    assert (run / "gear_env-DropTest-v0" / "vecnormalize.pkl").exists()
+    policy = agents.load(run)  # rl-zoo3's run folder loads as well
+    assert policy.algo == "ppo" and policy.env_id == DROP and policy.obs_mean is not None
+    assert policy.predict(_raw_observations())[0].shape == (4, 1)
