@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from agents import AgentPolicy, _jsonable, algo_class, env_id_of, env_name
+from agents.policy import AgentPolicy, _jsonable, algo_class, env_id_of, env_name
 
 HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
 #: Validation seeds are the benchmark suite's seed plus this: a fixed set, disjoint from the test set.

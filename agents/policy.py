@@ -1,0 +1,362 @@
+"""Trained policies: loading them with their normalization, and offering them to the benchmark."""
+
+import json
+import pickle
+from pathlib import Path
+
+import numpy as np
+
+#: Where shipped policies live: ``agents/policies/<Env>_<algo>/``.
+POLICY_DIR = Path(__file__).parent / "policies"
+#: The algorithms :mod:`agents.train` knows, by their rl-zoo3 names.
+ALGOS = ("ppo", "sac", "td3")
+
+__all__ = ["ALGOS", "POLICY_DIR", "AgentPolicy", "env_name", "load", "register_agents", "shipped_policies"]
+
+
+def env_name(env_id: str) -> str:
+    """The benchmark's name of an environment id: ``"gear_env/DropTest-v0"`` → ``"DropTest"``."""
+    name = env_id.split("/")[-1].split(":")[-1]
+    return name.rsplit("-v", 1)[0]
+
+
+def env_id_of(name: str) -> str:
+    """``"DropTest"`` (or an id) → ``"gear_env/DropTest-v0"``."""
+    return name if "/" in name else f"gear_env/{name}-v0"
+
+
+def algo_class(algo: str):
+    """The Stable-Baselines3 class of ``algo`` (``"ppo"``, ``"sac"``, ``"td3"``)."""
+    import stable_baselines3 as sb3
+
+    classes = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}
+    try:
+        return classes[algo.lower()]
+    except KeyError:
+        raise ValueError(f"unknown algorithm {algo!r}; known: {', '.join(classes)}") from None
+
+
+def _jsonable(value):
+    """Calibration dicts (NumPy scalars and arrays inside) as plain JSON values."""
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def observation_adapter(env: str, trained: dict | None, actual: dict | None):
+    """``obs → obs`` mapping observations calibrated as ``actual`` onto the calibration the policy was trained with.
+
+    The environments scale sensors by constants fixed per environment (e.g. DropTest's stroke
+    rate by ``v₀``, the top of the sink-rate range): a policy trained on the Monte-Carlo spread
+    sees ``rate/v₀(3.66 m/s)`` where the benchmark's nominal suite gives ``rate/v₀(3.05 m/s)``.
+    With both calibrations' ``scales`` dicts and the environment module's ``OBSERVATION`` names,
+    entry ``k`` is multiplied by ``actual[key] / trained[key]`` (``key`` the entry's name, or
+    ``"force"`` for the ``*_force`` entries) and clipped to the observation bounds.  ``None``
+    when nothing changes.
+    """
+    if not trained or not actual:
+        return None
+    a, t = actual.get("scales"), trained.get("scales")
+    if not isinstance(a, dict) or not isinstance(t, dict):
+        return None
+    names = _observation_names(env)
+    if names is None:
+        return None
+    factor = np.ones(len(names))
+    for k, name in enumerate(names):
+        key = name if name in t else ("force" if name.endswith("force") and "force" in t else None)
+        if key is not None and key in a and float(t[key]) != 0.0:
+            factor[k] = float(a[key]) / float(t[key])
+    if np.allclose(factor, 1.0, rtol=1e-12, atol=0.0):
+        return None
+    low, high = _observation_bounds(env)
+
+    def adapt(obs):
+        out = np.asarray(obs, dtype=np.float64) * factor
+        return np.clip(out, low, high) if low is not None else out
+
+    adapt.factor = factor
+    return adapt
+
+
+def _env_module(env: str):
+    import importlib
+
+    modules = {"DropTest": "drop_test", "Retraction": "retraction", "Actuator": "actuator"}
+    name = modules.get(env_name(env))
+    if name is None:
+        return None
+    try:
+        return importlib.import_module(f"gear_env.envs.{name}")
+    except ImportError:
+        return None
+
+
+def _observation_names(env: str):
+    module = _env_module(env)
+    return None if module is None else getattr(module, "OBSERVATION", None)
+
+
+def _observation_bounds(env: str):
+    module = _env_module(env)
+    if module is None or not hasattr(module, "OBS_LOW"):
+        return None, None
+    return np.asarray(module.OBS_LOW, dtype=np.float64), np.asarray(module.OBS_HIGH, dtype=np.float64)
+
+
+class AgentPolicy:
+    """A trained SB3 model with its observation normalization: acts on raw environment observations.
+
+    Attributes:
+        model: the Stable-Baselines3 model.
+        algo, env_id: the algorithm and the environment id it was trained on.
+        meta: the run's ``train.json`` (empty if there was none).
+        calibration: the training environment's observation calibration (``meta["calibration"]``).
+        obs_mean, obs_var, epsilon, clip_obs: ``VecNormalize``'s observation statistics
+            (``None`` mean: no normalization).
+    """
+
+    def __init__(self, model, algo: str, env_id: str, obs_rms=None, epsilon=1e-8, clip_obs=10.0, meta=None):
+        self.model = model
+        self.algo = algo
+        self.env_id = env_id
+        self.meta = dict(meta or {})
+        self.calibration = self.meta.get("calibration")
+        self.obs_mean = None if obs_rms is None else np.array(obs_rms.mean, dtype=np.float64)
+        self.obs_var = None if obs_rms is None else np.array(obs_rms.var, dtype=np.float64)
+        self.epsilon = float(epsilon)
+        self.clip_obs = float(clip_obs)
+        self.observation_space = model.observation_space
+        self.action_space = model.action_space
+
+    @classmethod
+    def from_training(cls, model, vec_normalize, algo, env_id, meta=None):
+        """Wrap an in-memory model and its (current) ``VecNormalize`` (or ``None``)."""
+        if vec_normalize is not None and vec_normalize.norm_obs:
+            return cls(model, algo, env_id, vec_normalize.obs_rms, vec_normalize.epsilon, vec_normalize.clip_obs, meta)
+        return cls(model, algo, env_id, meta=meta)
+
+    @property
+    def env_name(self) -> str:
+        return env_name(self.env_id)
+
+    def normalize_obs(self, obs) -> np.ndarray:
+        """``VecNormalize.normalize_obs`` with the saved statistics (identity without normalization)."""
+        obs = np.asarray(obs, dtype=np.float32)
+        if self.obs_mean is None:
+            return obs
+        out = np.clip((obs - self.obs_mean) / np.sqrt(self.obs_var + self.epsilon), -self.clip_obs, self.clip_obs)
+        return out.astype(np.float32)
+
+    def predict(self, obs, deterministic: bool = True):
+        """``(actions, None)`` as SB3's ``predict``, for raw observations ``(obs_dim,)`` or ``(N, obs_dim)``."""
+        action, state = self.model.predict(self.normalize_obs(obs), deterministic=deterministic)
+        return action, state
+
+    def __call__(self, obs) -> np.ndarray:
+        """Deterministic actions only."""
+        return self.predict(obs, deterministic=True)[0]
+
+    def controller(self, config, name: str | None = None, **calibration):
+        """A :class:`baselines.controller.PolicyController` for an environment calibrated as ``calibration``.
+
+        ``calibration`` is what the benchmark passes its controller factories (DropTest:
+        ``scales=...``); observations are mapped onto the training calibration first
+        (:func:`observation_adapter`).
+        """
+        from baselines.controller import AGENT_PREFIX, PolicyController
+
+        adapt = observation_adapter(self.env_name, self.calibration, calibration)
+
+        def policy(obs):
+            return self(adapt(obs) if adapt is not None else obs)
+
+        return PolicyController(
+            config,
+            policy,
+            name or AGENT_PREFIX + self.algo,
+            self.env_name,
+            obs_dim=int(np.prod(self.observation_space.shape)),
+            act_dim=int(np.prod(self.action_space.shape)),
+        )
+
+    def __repr__(self):
+        return f"AgentPolicy(algo={self.algo!r}, env_id={self.env_id!r}, normalized={self.obs_mean is not None})"
+
+
+# Loading ---------------------------------------------------------------------------------------------------
+
+
+def _resolve(path_or_name, env_id=None) -> tuple[Path, Path | None, Path | None, dict]:
+    """``(model.zip, vecnormalize.pkl or None, metadata file or None, metadata)`` of a path or a shipped name."""
+    path = Path(path_or_name)
+    if not path.exists():
+        candidates = [POLICY_DIR / str(path_or_name)]
+        if env_id is not None:
+            candidates.insert(0, POLICY_DIR / f"{env_name(env_id)}_{path_or_name}")
+        found = next((c for c in candidates if (c / "model.zip").exists()), None)
+        if found is None:
+            shipped = ", ".join(sorted(p.name for p in shipped_policies())) or "none"
+            raise FileNotFoundError(f"no policy at {path_or_name!r} (shipped policies: {shipped})")
+        path = found
+    if path.is_dir():
+        model = path / "model.zip"
+        if not model.exists():
+            zips = sorted(path.glob("*.zip"))  # an rl-zoo3 run folder: <env>.zip (and best_model.zip)
+            zips = [z for z in zips if z.name != "best_model.zip"] or zips
+            if not zips:
+                raise FileNotFoundError(f"no model.zip (or other .zip) in {path}")
+            model = zips[0]
+    else:
+        model = path
+    folder = model.parent
+    meta, meta_path = {}, None
+    for candidate in (folder / "train.json", folder.parent / "train.json"):
+        if candidate.exists():
+            meta_path, meta = candidate, json.loads(candidate.read_text())
+            break
+    stats = None
+    zoo = folder / model.stem.replace("best_model", "").strip("_")
+    for candidate in (folder / "vecnormalize.pkl", folder / f"{model.stem}_vecnormalize.pkl"):
+        if candidate.exists():
+            stats = candidate
+            break
+    if not meta:  # rl-zoo3 layout: <run>/<env>.zip, <run>/<env>/{args.yml,config.yml,vecnormalize.pkl}
+        subs = [zoo] if zoo.is_dir() else [d for d in folder.iterdir() if d.is_dir() and (d / "args.yml").exists()]
+        for sub in subs:
+            if (sub / "args.yml").exists():
+                import yaml
+
+                args = dict(yaml.unsafe_load((sub / "args.yml").read_text()))
+                meta = {"algo": args.get("algo"), "env_id": args.get("env"), "env_kwargs": args.get("env_kwargs")}
+                meta_path = sub / "args.yml"
+                if stats is None and (sub / "vecnormalize.pkl").exists():
+                    stats = sub / "vecnormalize.pkl"
+                break
+    return model, stats, meta_path, meta
+
+
+def load(path_or_name, env_id: str | None = None) -> AgentPolicy:
+    """Load a trained agent: a run or policy directory, a ``.zip``, or a shipped policy's name.
+
+    Args:
+        path_or_name: a directory with ``model.zip`` (+ ``vecnormalize.pkl``, ``train.json``), a
+            model ``.zip``, an rl-zoo3 run folder, or the name of a shipped policy
+            (``"DropTest_ppo"``, or ``"ppo"`` with ``env_id``).
+        env_id: the environment id, when the metadata does not say (or to pick a shipped policy).
+
+    Returns:
+        An :class:`AgentPolicy`; ``policy.predict(raw_obs)`` → ``(actions, None)``.
+    """
+    model_path, stats_path, _, meta = _resolve(path_or_name, env_id)
+    algo = meta.get("algo")
+    env = meta.get("env_id") or env_id
+    if env is None:
+        raise ValueError(f"{model_path}: no train.json saying the environment; pass env_id")
+    if algo is None:  # try each: SB3 refuses a zip of another algorithm's policy class
+        for candidate in ALGOS:
+            try:
+                model = algo_class(candidate).load(model_path, device="cpu")
+                algo = candidate
+                break
+            except (ValueError, KeyError, TypeError, AssertionError, RuntimeError):
+                continue
+        else:
+            raise ValueError(f"{model_path}: not a PPO, SAC or TD3 model")
+    else:
+        model = algo_class(algo).load(model_path, device="cpu")
+    obs_rms, epsilon, clip_obs = None, 1e-8, 10.0
+    if stats_path is not None:
+        with open(stats_path, "rb") as handle:
+            vec_normalize = pickle.load(handle)
+        if getattr(vec_normalize, "norm_obs", False):
+            obs_rms, epsilon, clip_obs = vec_normalize.obs_rms, vec_normalize.epsilon, vec_normalize.clip_obs
+    meta = dict(meta, algo=algo, env_id=env)
+    return AgentPolicy(model, algo, env, obs_rms, epsilon, clip_obs, meta)
+
+
+def shipped_policies() -> list[Path]:
+    """The policy directories shipped in ``agents/policies/`` (each with a ``model.zip``)."""
+    if not POLICY_DIR.is_dir():
+        return []
+    return sorted(p for p in POLICY_DIR.iterdir() if (p / "model.zip").exists())
+
+
+# The benchmark --------------------------------------------------------------------------------------------
+
+#: ``{label: {env name: policy source}}`` behind the loaders :func:`register_agents` installed.
+_REGISTERED: dict[str, dict[str, object]] = {}
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, AgentPolicy) or isinstance(b, AgentPolicy):
+        return a is b
+    return str(a) == str(b)
+
+
+def _loader(label: str):
+    def loader(env: str, config, **calibration):
+        sources = _REGISTERED.get(label, {})
+        if env not in sources:
+            have = ", ".join(sources) or "none"
+            raise KeyError(f"agent:{label} has no policy for {env!r} (has: {have})")
+        source = sources[env]
+        policy = source if isinstance(source, AgentPolicy) else load(source)
+        sources[env] = policy  # load once per process
+        from baselines.controller import AGENT_PREFIX
+
+        return policy.controller(config, name=AGENT_PREFIX + label, **calibration)
+
+    loader.label = label
+    return loader
+
+
+def register_agents(agents=None) -> list[str]:
+    """Make trained agents resolvable as ``agent:<label>`` controllers of the benchmark.
+
+    Args:
+        agents: ``None`` for every shipped policy (``agents/policies/<Env>_<algo>/``, label
+            ``<algo>``), or an iterable of sources: paths, shipped names, loaded
+            :class:`AgentPolicy` objects, or ``(label, source)`` pairs.  A source's label defaults
+            to its algorithm (``ppo``, then ``ppo-2``, ... for more of the same algorithm and env).
+
+    Returns:
+        The controller names registered (``["agent:ppo", ...]``); empty if ``baselines`` is
+        not importable.  Each loader carries ``env_names`` (the environments it has a policy for)
+        and loads its policies lazily, once.
+    """
+    try:
+        from baselines.controller import AGENT_PREFIX, register_agent
+    except ImportError:
+        return []
+    if agents is None:
+        agents = [(p.name.rsplit("_", 1)[1], p) for p in shipped_policies()]
+    names = []
+    for item in agents:
+        label, source = item if isinstance(item, tuple) else (None, item)
+        if isinstance(source, AgentPolicy):
+            env = source.env_name
+        else:
+            _, _, _, meta = _resolve(source)
+            env = env_name(meta.get("env_id") or "")
+            if not env:
+                source = load(source)
+                env = source.env_name
+        if label is None:
+            algo = source.algo if isinstance(source, AgentPolicy) else _resolve(source)[3].get("algo", "agent")
+            label, k = algo, 1
+            while env in _REGISTERED.get(label, {}) and not _same(_REGISTERED[label][env], source):
+                k += 1
+                label = f"{algo}-{k}"
+        _REGISTERED.setdefault(label, {})[env] = source
+        loader = _loader(label)
+        loader.env_names = set(_REGISTERED[label])
+        register_agent(label, loader)
+        names.append(AGENT_PREFIX + label)
+    return list(dict.fromkeys(names))
