@@ -13,8 +13,8 @@ and ground force, the valve's area, the sprung mass's load factor.
   with wheel-hop damping, valve-lag prediction and a PI correction.
 * ``skyhook``: semi-active skyhook damping of the sprung mass, gain from the python-control
   linearization, scaled by a one-parameter optimization.
-* ``lqr``: clipped-optimal LQR (python-control ``nlsys`` / ``find_operating_point`` / ``linearize`` /
-  ``lqr``) about the flat-force operating point.
+* ``lqr``: clipped-optimal discrete LQR (python-control ``nlsys`` / ``find_operating_point`` / ``linearize`` /
+  ``c2d`` / ``dlqr``, the valve lag a state, a weight on the command's rate) about the flat-force operating point.
 
 Every semi-active law ends in the same place: a desired strut force, clipped to
 what the orifice can make at the current stroke rate (a semi-active damper only
@@ -565,66 +565,120 @@ class Skyhook(ForceTracking):
 
 # LQR -------------------------------------------------------------------------------------------------------
 
+#: Bryson scales of the discrete LQR: ground force (fraction of W), wheel speed (m/s), strut-force
+#: deviation from the operating point (fraction of W) and the commanded force's rate (W/s; 300 W/s
+#: builds the ~2.4 W plateau in about 8 ms, an eighth of the wheel's period).  A log-grid on the nominal
+#: peak alone would push the rate weight down to where the command chatters again (the peak is flat within
+#: 0.015 W over a decade of it while the force steps grow), so the weights are fixed.
+LQR_SCALES = {"ground_force_W": 0.05, "wheel_speed": 0.5, "strut_force_W": 1.0, "force_rate_W_per_s": 300.0}
+
 
 @functools.lru_cache(maxsize=32)
-def lqr_gain(config: DropTestConfig, rho: float) -> np.ndarray:
-    """State-feedback gain ``K`` (strut force per state) of python-control's ``lqr`` on the drop model
-    linearized at the flat-force operating point (force input, Bryson weights, ``R`` scaled by ``rho``)."""
+def lqr_design(config: DropTestConfig, rho: float = 1.0) -> dict:
+    """Discrete LQR of the wheel on the tire, driven by the strut force through the valve lag.
+
+    Model: python-control linearizes :func:`design_model` at the flat-force operating point
+    (:func:`linearized_drop`, 1.12× the ideal force).  The semi-active law makes the strut force the
+    control (it inverts the orifice law at the measured stroke rate, which cancels the strut's stroke and
+    rate dependence), so the design model is the wheel block of that linearization with the strut force
+    as its input: ``δ̈ = (F − k_t·δ)/m`` (``m = 1/B[v2, force]``, ``k_t = C[ground, z2]``), the strut force
+    the valve's state: the first-order area lag ``strut.valve_time_constant`` mapped to force by the
+    orifice's area → force slope at the operating point (``∂F/∂A = D[strut, area]``), so that in force
+    units ``Ḟ = (u − F)/τ`` with ``u`` the commanded force.  ``control.c2d`` (zero-order hold, the control
+    period ``config.time_step``), then the previous command as a fourth state and the command's
+    step-to-step change ``Δu`` as the input: states ``(δ − δ*, δ̇, F − F*, u₋₁ − F*)``.
+    ``control.dlqr`` with Bryson weights (:data:`LQR_SCALES`) per step: ground force ``k_t·δ``, wheel
+    speed, strut force, and ``R`` on ``Δu`` (the force rate times the period), scaled by ``rho``.
+
+    Returns ``{"gains", "poles", "continuous_poles", "A", "B", "area_gain"}`` (``poles`` those of the
+    discrete closed loop, ``continuous_poles`` their ``ln z / dt``); the command is ``u = u₋₁ − K·x``.
+    """
     import control
 
     ideal = ideal_peak_force(config)
     _, linear = linearized_drop(config, 1.12 * ideal / config.drop.weight)
-    a, b = linear.A, linear.B[:, [1]]
-    w, k = config.drop.weight, config.tire.stiffness
-    # Bryson: 0.05 W of ground force, 0.5 m/s of wheel speed, 1 W of strut force; sprung states free.
-    c_ground = np.array([[0.0, 0.0, k, 0.0]])
-    q = c_ground.T @ c_ground / (0.05 * w) ** 2 + np.diag([0.0, 0.0, 0.0, 1.0 / 0.5**2])
-    r = np.array([[rho / w**2]])
-    gain, _, _ = control.lqr(a, b, q, r)
-    return np.asarray(gain).reshape(-1)
-
-
-@functools.lru_cache(maxsize=32)
-def _lqr_rho(config: DropTestConfig) -> float:
-    return _grid_search(lambda r: ClippedLQR(config, rho=r), np.geomspace(1e-3, 1e3, 24))
+    inv_m = float(linear.B[3, 1])
+    k = float(linear.C[1, 2])
+    area_gain = float(linear.D[0, 0])  # ∂F_strut/∂A at the operating point (N/m²)
+    dt = config.time_step
+    tau = max(config.strut.valve_time_constant, dt / 50.0)  # an ideal valve: a lag far inside a step
+    # (δ, δ̇, F): F the strut force the valve makes, F = F_op + ∂F/∂A·(A − A_op); u likewise of the command.
+    a = np.array([[0.0, 1.0, 0.0], [-k * inv_m, 0.0, inv_m], [0.0, 0.0, -1.0 / tau]])
+    b = np.array([[0.0], [0.0], [1.0 / tau]])
+    disc = control.c2d(control.ss(a, b, np.eye(3), np.zeros((3, 1))), dt, method="zoh")
+    ad, bd = np.asarray(disc.A), np.asarray(disc.B)
+    aa = np.block([[ad, bd], [np.zeros((1, 3)), np.ones((1, 1))]])
+    ba = np.vstack([bd, [[1.0]]])
+    w = config.drop.weight
+    sc = LQR_SCALES
+    c_ground = np.array([[k, 0.0, 0.0, 0.0]])
+    q = c_ground.T @ c_ground / (sc["ground_force_W"] * w) ** 2
+    q += np.diag([0.0, 1.0 / sc["wheel_speed"] ** 2, 1.0 / (sc["strut_force_W"] * w) ** 2, 0.0])
+    r = np.array([[rho / (sc["force_rate_W_per_s"] * dt * w) ** 2]])
+    gain, _, poles = control.dlqr(aa, ba, q, r)
+    return {
+        "gains": np.asarray(gain).reshape(-1),
+        "poles": np.asarray(poles),
+        "continuous_poles": np.log(np.asarray(poles).astype(complex)) / dt,
+        "A": aa,
+        "B": ba,
+        "area_gain": area_gain,
+    }
 
 
 @register(ENV)
 class ClippedLQR(ForceTracking):
-    """Clipped-optimal semi-active LQR about the flat-force operating point.
+    """Clipped-optimal semi-active discrete LQR about the flat-force operating point.
 
-    What: python-control linearizes the two-mass model (:func:`design_model`, an ``nlsys`` around
-    the core's ``drop_derivatives``) at the operating point of a flat-force stroke
-    (``find_operating_point``: wheel at rest on the tire at 1.12× the ideal force, mid-stroke,
-    orifice area solved for), ``lqr`` gives the strut-force feedback
-    ``F* = F_op − K·(x − x_op)``; the operating force ``F_op`` is the energy-based flat force of
-    :class:`ForceTracking` recomputed online, the state error that of the wheel (tire deflection
-    to ``F_op/k_t``, wheel speed; the sprung states carry no weight, their gains are dropped).  The
-    force is clipped to what the orifice can make (it can only dissipate) and inverted through the
-    orifice law with stroke-rate prediction and the valve-lag lead.
-    How: Bryson weights (0.05 W ground force, 0.5 m/s wheel speed, 1 W strut force), the one scale
-    ``rho`` on ``R`` from a log-grid search on the nominal drop.
+    What: :func:`lqr_design` (python-control ``nlsys`` / ``find_operating_point`` / ``linearize``, then
+    ``c2d`` at the 1 ms control period and ``dlqr``) gives the gain on the wheel, the valve and the last
+    command; each step the command moves by ``Δu = −K·(δ − δ*, δ̇, F − F*, u₋₁ − F*)``, where the
+    operating point is the energy-based flat force of :class:`ForceTracking` recomputed online (ground
+    target ``F_g*``, ``δ* = F_g*/k_t``, strut force ``F* = F_g* − m·g``), ``F`` the strut load cell.  The
+    commanded force is clipped to what the orifice can make at the stroke rate (it can only dissipate),
+    the clipped value kept as ``u₋₁`` (anti-windup), and inverted through the orifice law at the
+    predicted stroke rate, **without** the lag lead of :class:`ForceTracking`: the valve lag is in the
+    design model.  After the first compression it damps the rebound toward the static load as
+    :class:`ForceTracking` does (with its lag lead).
+    How: fixed Bryson weights (:data:`LQR_SCALES`); the weight on ``Δu`` keeps the commanded force smooth
+    (``rho`` scales it, 1 by default).
     """
 
     name = "lqr"
+    lead_gain = 0.0
 
-    def __init__(self, config: DropTestConfig, scales: dict | None = None, rho=None):
+    def __init__(self, config: DropTestConfig, scales: dict | None = None, rho=1.0):
         DropTestController.__init__(self, config, scales)
-        self.rho = _lqr_rho(config) if rho is None else np.asarray(rho, dtype=float)
-        gains = np.array([lqr_gain(config, float(r)) for r in np.atleast_1d(self.rho)])
-        self.k_delta, self.k_rate = gains[:, 2], gains[:, 3]
-        if np.ndim(self.rho) == 0:
-            self.k_delta, self.k_rate = float(self.k_delta[0]), float(self.k_rate[0])
+        self.rho = np.asarray(rho, dtype=float)
+        gains = np.array([lqr_design(config, float(r))["gains"] for r in np.atleast_1d(self.rho)])
+        self.gains = gains if np.ndim(self.rho) else gains[0]
+
+    def _reset_state(self, n):
+        super()._reset_state(n)
+        self._s_last = np.full(n, np.nan)
 
     def _act(self, obs):
         x = self.decode(obs)
         m = self.unsprung_mass
         delta, delta_rate, v1, a2, lift, mass = self.estimates(x)
         flat = self.flat_force(x, v1, delta_rate, lift, mass)
-        desired = flat - m * G - self.k_delta * (delta - flat / self.tire_stiffness) - self.k_rate * delta_rate
+        force_op = flat - m * G
+        strut = x["strut_force"]
+        last = np.where(np.isnan(self._s_last), strut, self._s_last)
+        k = self.gains.T
+        step = -(
+            k[0] * (delta - flat / self.tire_stiffness)
+            + k[1] * delta_rate
+            + k[2] * (strut - force_op)
+            + k[3] * (last - force_op)
+        )
+        desired = last + step
         rate = x["stroke_rate"]
         self._s_rising |= rate > 0.05
         self._s_compressed |= self._s_rising & (rate < 0.0)
-        desired = np.where(self._s_compressed, np.minimum(mass * G - lift, x["strut_force"]), desired)
-        area, _ = self.strut_area(x, desired, a2)
+        desired = np.where(self._s_compressed, np.minimum(mass * G - lift, strut), desired)
+        area, feasible = self.strut_area(x, desired, a2)
+        self._s_last = feasible
+        # The rebound law is ForceTracking's, with its lag lead.
+        area = np.where(self._s_compressed, self.lead(area, x["area"]), area)
         return self.action(area)

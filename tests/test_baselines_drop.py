@@ -138,3 +138,55 @@ def test_passive_is_the_optimum_on_the_nominal_drop():
     assert around[1]["peak_ground_force_W"] <= around[0]["peak_ground_force_W"] + 1e-6 or around[0]["bottomed"]
     assert around[1]["peak_ground_force_W"] <= around[2]["peak_ground_force_W"] + 1e-6 or around[2]["bottomed"]
     assert not around[1]["bottomed"]
+
+
+def _strut_force_steps(name, config=presets.F15_DROP_TEST):
+    """Step-to-step changes of the strut force (``info["strut_force"]``, in W) over the first compression
+    of the nominal drop under controller ``name``, and the episode's metrics."""
+    env = DropTestVectorEnv(1, config, record_metrics=True)
+    controller = make_controller("DropTest", name, config)
+    obs, info = env.reset(seed=0)
+    controller.reset(1)
+    force, ground, rate = [info["strut_force"][0]], [info["ground_force"][0]], [info["stroke_rate"][0]]
+    while True:
+        obs, _, terminated, truncated, info = env.step(controller.act(obs))
+        if terminated[0] or truncated[0]:
+            metrics = {k: v[0].item() for k, v in info["metrics"].items() if not k.startswith("_")}
+            break
+        force.append(info["strut_force"][0])
+        ground.append(info["ground_force"][0])
+        rate.append(info["stroke_rate"][0])
+    force, ground, rate = np.array(force), np.array(ground), np.array(rate)
+    start = int(np.argmax(ground > 0.0))
+    rising = np.cumsum(rate[start:] > 0.0) > 0
+    end = start + int(np.argmax(rising & (rate[start:] <= 0.0)))  # the stroke rate turns back
+    assert end > start + 100
+    return np.diff(force[start : end + 1]) / config.drop.weight, metrics
+
+
+def test_lqr_strut_force_does_not_chatter():
+    """The discrete LQR (valve lag in the model, weight on the command's rate) commands a smooth strut force.
+
+    The continuous design it replaced swung the strut force by about ±0.8 W from one 1 ms step to the
+    next (RMS step 0.33 W over the first compression); force tracking's is about 0.026 W.
+    """
+    lqr, metrics = _strut_force_steps("lqr")
+    tracking, _ = _strut_force_steps("force_tracking")
+    rms = float(np.sqrt(np.mean(lqr**2)))
+    assert rms <= 0.04
+    assert rms <= 1.25 * float(np.sqrt(np.mean(tracking**2)))
+    assert float(np.abs(lqr).max()) <= 0.15
+    assert metrics["peak_ground_force_W"] <= 2.45 and not metrics["bottomed"]
+    assert metrics["efficiency"] >= 0.9
+
+
+def test_lqr_design(report):
+    from baselines.drop_test import lqr_design
+
+    design = lqr_design(presets.F15_DROP_TEST)
+    assert design["gains"].shape == (4,)
+    assert np.all(np.abs(design["poles"]) < 1.0)  # the discrete closed loop is stable
+    _, rows = report
+    assert _peak(rows, "nominal", "lqr") <= 2.45 and rows["nominal", "lqr"]["bottoming_rate"] == 0.0
+    assert _peak(rows, "monte_carlo", "lqr") <= 2.0
+    assert rows["monte_carlo", "lqr"]["bottoming_rate"] <= rows["monte_carlo", "passive"]["bottoming_rate"]
