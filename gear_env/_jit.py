@@ -9,11 +9,18 @@ of each equation.  ``cache=True`` keeps the machine code in ``__pycache__`` so
 that only the first run on a machine pays for compilation.
 """
 
+import os
 import types
 
 import numba
 
 kernel = numba.njit(cache=True, nogil=True)
+
+if "NUMBA_THREADING_LAYER" not in os.environ:
+    # numba's own work queue rather than OpenMP, whose threads spin-wait: with another
+    # busy process on this 2-core machine the threaded DropTest step ran at 127k
+    # env-steps/s under OpenMP against 830k with the work queue (N = 4096).
+    numba.config.THREADING_LAYER = "workqueue"
 
 
 def threaded_kernel(function):
