@@ -6,10 +6,7 @@ from dataclasses import replace
 import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.vector import AutoresetMode
-from hypothesis import given, settings
-from hypothesis import strategies as hs
-from test_env_retraction import (
+from env_checks import (
     check_checkers,
     check_clipping,
     check_disabled_mode,
@@ -20,6 +17,9 @@ from test_env_retraction import (
     check_vector_equals_singles,
     run_inputs,
 )
+from gymnasium.vector import AutoresetMode
+from hypothesis import given, settings
+from hypothesis import strategies as hs
 
 import gear_env.envs
 from gear_env import presets, simulate

@@ -1,13 +1,13 @@
 """The drop-test environments: Gymnasium and SB3 conformance, exactness against the simulator, vector semantics."""
 
 import math
-import pickle
 import warnings
 from dataclasses import replace
 
 import gymnasium as gym
 import numpy as np
 import pytest
+from env_checks import check_non_finite_action, check_pickle, check_seeded_runs
 from gymnasium.utils.env_checker import check_env
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 from gymnasium.wrappers import TimeLimit
@@ -81,54 +81,16 @@ def test_registered_make_and_make_vec():
 
 
 def test_seeded_runs_are_identical():
-    actions = np.random.default_rng(1).uniform(-1, 1, (200, 1))
-    runs = []
-    for _ in range(2):
-        env = DropTestEnv(**RANDOM)
-        obs, _ = env.reset(seed=7)
-        trace = [obs]
-        for a in actions:
-            obs, reward, *_ = env.step(a)
-            trace.append(obs)
-            trace.append(np.float32(reward))
-        runs.append(np.concatenate([np.ravel(x) for x in trace]))
-    np.testing.assert_array_equal(runs[0], runs[1])
-    other = DropTestEnv(**RANDOM)
-    assert not np.array_equal(other.reset(seed=8)[0], DropTestEnv(**RANDOM).reset(seed=7)[0])
+    check_seeded_runs(DropTestEnv, RANDOM, steps=200)
 
 
 def test_pickle_mid_episode_continues_identically():
-    env = DropTestEnv(**RANDOM)
-    env.reset(seed=3)
-    for _ in range(50):
-        env.step(np.array([0.3]))
-    twin = pickle.loads(pickle.dumps(env))
-    for a in np.linspace(-1, 1, 100):
-        one, two = env.step(np.array([a])), twin.step(np.array([a]))
-        np.testing.assert_array_equal(one[0], two[0])
-        assert one[1:4] == two[1:4]
+    check_pickle(DropTestEnv, RANDOM)
 
 
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
 def test_non_finite_action_raises_and_changes_nothing(bad):
-    env, twin = DropTestEnv(**RANDOM), DropTestEnv(**RANDOM)
-    for e in (env, twin):
-        e.reset(seed=5)
-        for _ in range(30):
-            e.step(np.array([0.2]))
-    before = {name: np.copy(value) for name, value in vars(env.core).items() if isinstance(value, np.ndarray)}
-    with pytest.raises(ValueError, match="finite"):
-        env.step(np.array([bad], dtype=np.float32))
-    for name, value in before.items():
-        np.testing.assert_array_equal(getattr(env.core, name), value, err_msg=name)
-    one, two = env.step(np.array([-0.4])), twin.step(np.array([-0.4]))
-    np.testing.assert_array_equal(one[0], two[0])
-    vector = DropTestVectorEnv(2)
-    vector.reset(seed=0)
-    state = vector.core.state.copy()
-    with pytest.raises(ValueError, match="finite"):
-        vector.step(np.array([[0.0], [bad]]))
-    np.testing.assert_array_equal(vector.core.state, state)
+    check_non_finite_action(DropTestEnv, DropTestVectorEnv, RANDOM, bad)
 
 
 def test_out_of_range_actions_are_clipped():
