@@ -16,11 +16,12 @@ import numba
 
 kernel = numba.njit(cache=True, nogil=True)
 
-if "NUMBA_THREADING_LAYER" not in os.environ:
-    # numba's own work queue rather than OpenMP, whose threads spin-wait: with another
-    # busy process on this 2-core machine the threaded DropTest step ran at 127k
-    # env-steps/s under OpenMP against 830k with the work queue (N = 4096).
-    numba.config.THREADING_LAYER = "workqueue"
+# OpenMP threads spin-wait by default: with another busy process on this 2-core machine
+# (an RL learner beside its environments, say) the threaded DropTest step fell from 1.4M to
+# 127k env-steps/s at N = 4096. Passive waiting keeps 850k there and 1.2M on an idle
+# machine (numba's own work queue: 830k and 1.0M). Read when numba first loads its OpenMP
+# layer; OMP_WAIT_POLICY or NUMBA_THREADING_LAYER set by the user still win.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 
 def threaded_kernel(function):
