@@ -8,6 +8,10 @@
 * :func:`register_agents` makes trained agents ``agent:<algo>`` controllers of the benchmark
   (:data:`baselines.controller.AGENT_LOADERS`); ``python -m agents.evaluate`` ranks them next to
   the baselines.
+* :mod:`agents.residual`: residual RL, the policy's action a bounded correction to a classical
+  controller (``--residual force_tracking``, or a ``residual`` key in the YAML such as
+  ``agents/hyperparams/residual_ppo.yml``); the base and scale are recorded in ``train.json`` and
+  :meth:`AgentPolicy.controller` rebuilds base + correction.
 
 A policy directory (what ``agents.train`` writes under ``--out`` and ``--out/best``, and what
 ships in ``agents/policies/<Env>_<algo>/``) holds ``model.zip`` (the SB3 model),

@@ -146,6 +146,15 @@ class AgentPolicy:
     def env_name(self) -> str:
         return env_name(self.env_id)
 
+    @property
+    def residual(self) -> dict | None:
+        """``{"base", "scale", "base_kwargs"}`` of a residual policy (``train.json``), else ``None``.
+
+        A residual policy's :meth:`predict` is the *correction* in ``[-1, 1]``; :meth:`controller`
+        returns the full law, ``clip(base(obs) + scale · correction, -1, 1)`` (:mod:`agents.residual`).
+        """
+        return self.meta.get("residual") or None
+
     def normalize_obs(self, obs) -> np.ndarray:
         """``VecNormalize.normalize_obs`` with the saved statistics (identity without normalization)."""
         obs = np.asarray(obs, dtype=np.float32)
@@ -168,7 +177,9 @@ class AgentPolicy:
 
         ``calibration`` is what the benchmark passes its controller factories (DropTest:
         ``scales=...``); observations are mapped onto the training calibration first
-        (:func:`observation_adapter`).
+        (:func:`observation_adapter`).  For a residual policy (:attr:`residual`), a
+        :class:`agents.residual.ResidualController`: the base controller designed on ``config`` and
+        ``calibration`` (raw observations) plus ``scale ×`` the policy's correction.
         """
         from baselines.controller import AGENT_PREFIX, PolicyController
 
@@ -177,6 +188,13 @@ class AgentPolicy:
         def policy(obs):
             return self(adapt(obs) if adapt is not None else obs)
 
+        if self.residual is not None:  # base controller + scale x the policy's correction
+            from agents.residual import ResidualController, make_base
+
+            base = make_base(self.env_name, self.residual, config, **calibration)
+            features = bool(self.residual.get("features"))
+            return ResidualController(base, self, self.residual["scale"], name or AGENT_PREFIX + self.algo,
+                                      adapt=adapt, features=features)  # fmt: skip
         return PolicyController(
             config,
             policy,

@@ -120,6 +120,7 @@ class Setup:
     normalize: dict | None
     env_kwargs: dict
     raw: dict = field(default_factory=dict)
+    residual: dict | None = None
 
 
 def prepare(env_id: str, algo: str, hyperparams: dict, n_envs=None, timesteps=None, env_kwargs=None) -> Setup:
@@ -138,6 +139,15 @@ def prepare(env_id: str, algo: str, hyperparams: dict, n_envs=None, timesteps=No
     kwargs = dict(hp.pop("env_kwargs", None) or {})
     if env_kwargs is not None:  # as rl-zoo3: the command line replaces the file's env_kwargs
         kwargs = dict(env_kwargs)
+    residual = hp.pop("residual", None)  # residual RL (agents.residual): not an SB3 keyword
+    if isinstance(residual, str):
+        residual = _eval_kwargs(residual)
+    if residual:
+        from agents.residual import residual_spec
+
+        residual = residual_spec(**residual)
+    else:
+        residual = None
     normalize = hp.pop("normalize", False)
     if isinstance(normalize, str):
         normalize = _eval_kwargs(normalize)
@@ -171,7 +181,7 @@ def prepare(env_id: str, algo: str, hyperparams: dict, n_envs=None, timesteps=No
         if "normal" not in noise and cls is NormalActionNoise:
             raise ValueError(f"unknown noise_type {noise!r}")
         hp["action_noise"] = cls(mean=np.zeros(1), sigma=float(noise_std) * np.ones(1))
-    return Setup(algo, env_id, n, steps, hp, normalize, kwargs, raw)
+    return Setup(algo, env_id, n, steps, hp, normalize, kwargs, raw, residual)
 
 
 def _import(path: str):
@@ -182,8 +192,15 @@ def _import(path: str):
 # Environments ----------------------------------------------------------------------------------------------
 
 
-def make_vec_env(env_id: str, n_envs: int, env_kwargs: dict | None = None, record_metrics: bool = False):
-    """The native vector env as an SB3 ``VecEnv`` (``SAME_STEP`` autoreset) under ``VecMonitor``."""
+def make_vec_env(
+    env_id: str, n_envs: int, env_kwargs: dict | None = None, record_metrics: bool = False, residual: dict | None = None
+):
+    """The native vector env as an SB3 ``VecEnv`` (``SAME_STEP`` autoreset) under ``VecMonitor``.
+
+    With ``residual`` (:func:`agents.residual.residual_spec`), actions are corrections to the base
+    controller, designed on the vector env's nominal config and the benchmark's calibration of it
+    (:class:`agents.residual.ResidualVecEnv`, directly on the raw-observation env).
+    """
     import gymnasium as gym
     from gymnasium.vector import AutoresetMode
     from stable_baselines3.common.vec_env import VecMonitor
@@ -194,7 +211,24 @@ def make_vec_env(env_id: str, n_envs: int, env_kwargs: dict | None = None, recor
     kwargs = {k: (tuple(v) if isinstance(v, list) else v) for k, v in (env_kwargs or {}).items()}
     kwargs.setdefault("record_metrics", record_metrics)
     vec = gym.make_vec(env_id, num_envs=n_envs, autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
-    return VecMonitor(SB3VecEnv(vec))
+    venv = SB3VecEnv(vec)
+    if residual:
+        from agents.residual import ResidualVecEnv, make_base
+
+        base = make_base(env_name(env_id), residual, vec.config, **_calibration(env_id, env_kwargs, vec.config))
+        features, shaping = bool(residual.get("features")), residual.get("shaping")
+        venv = ResidualVecEnv(venv, base, residual["scale"], features=features, shaping=shaping)
+    return VecMonitor(venv)
+
+
+def _calibration(env_id: str, env_kwargs: dict, config) -> dict:
+    """The benchmark's controller calibration (``bench.calibration``) of a training env's config and ranges."""
+    bench = _bench(env_name(env_id))
+    if bench is None:
+        return {}
+    from baselines.benchmark import Suite
+
+    return bench.calibration(Suite("train", config, ranges=_ranges(env_kwargs)))
 
 
 def _bench(name: str):
@@ -412,6 +446,7 @@ def train(
     device: str = "cpu",
     torch_threads: int | None = 1,
     command: str | None = None,
+    residual: dict | None = None,
 ) -> dict:
     """Train ``algo`` on ``env_id``; returns the ``train.json`` record (also written to ``out``).
 
@@ -437,6 +472,10 @@ def train(
             fighting the simulator's and other processes' threads cost up to 30x on a 2-core machine;
             ``None`` leaves torch's default).
         command: the command line recorded in ``train.json``.
+        residual: residual RL, ``{"base": controller name, "scale": s}`` (overrides the YAML's
+            ``residual`` key; ``{}`` turns it off): the policy's action is a correction in ``[-1, 1]``
+            added as ``scale ×`` to the base controller's (:mod:`agents.residual`); recorded in
+            ``train.json`` and applied by :meth:`agents.AgentPolicy.controller`.
     """
     import gymnasium
     import stable_baselines3 as sb3
@@ -451,11 +490,13 @@ def train(
     cls = algo_class(algo)
     raw = load_hyperparams(env_id, algo, conf_file)
     raw.update(hyperparams or {})
+    if residual is not None:
+        raw["residual"] = dict(residual) or None
     setup = prepare(env_id, algo, raw, n_envs=n_envs, timesteps=timesteps, env_kwargs=env_kwargs)
     out = Path(out or f"runs/{env_name(env_id)}_{algo}_s{seed}")
     out.mkdir(parents=True, exist_ok=True)
 
-    env = make_vec_env(env_id, setup.n_envs, setup.env_kwargs)
+    env = make_vec_env(env_id, setup.n_envs, setup.env_kwargs, residual=setup.residual)
     if setup.normalize is not None:
         env = VecNormalize(env, **setup.normalize)
     vec_config = getattr(env.unwrapped.env, "config", None) if hasattr(env.unwrapped, "env") else None
@@ -494,6 +535,7 @@ def train(
         "env_kwargs": _clean(setup.env_kwargs),
         "normalize": _clean(setup.normalize),
         "calibration": calibration,
+        "residual": setup.residual,
         "versions": {
             "stable_baselines3": sb3.__version__,
             "torch": torch.__version__,
@@ -566,6 +608,8 @@ def main(argv=None) -> int:
     parser.add_argument("--checkpoint-freq", type=int, help="checkpoint every N env steps (default timesteps/5)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--verbose", type=int, default=1)
+    parser.add_argument("--residual", metavar="BASE", help="residual RL on this classical controller (force_tracking)")
+    parser.add_argument("--residual-scale", type=float, default=0.3, help="bound of the correction (default 0.3)")
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--torch-threads", type=int, default=1, help="torch intra-op threads (default 1; 0: torch's)")
     args = parser.parse_args(argv)
@@ -592,6 +636,7 @@ def main(argv=None) -> int:
         device=args.device,
         torch_threads=args.torch_threads or None,
         command=command,
+        residual=None if args.residual is None else {"base": args.residual, "scale": args.residual_scale},
     )
     final = record["validation"]["final"]
     print(f"\ntrained {record['algo']} on {record['env_id']}: {record['num_timesteps']:,} steps in "

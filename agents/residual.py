@@ -1,0 +1,209 @@
+"""Residual RL: the agent's action is a bounded correction to a classical controller.
+
+The executed action is ``clip(base(obs) + scale · clip(policy(obs), -1, 1), -1, 1)`` with ``base`` a
+classical controller of :mod:`baselines` (``force_tracking`` for DropTest, ``pid`` for Retraction)
+designed, as the benchmark designs it, on the environment's nominal configuration and sensor
+calibration.  The policy still sees the raw observation (so ``VecNormalize``, the observation
+calibration and :func:`agents.observation_adapter` work unchanged); the base controller is
+stateful (estimators, integrators) and is reset per sub-environment on autoreset.
+
+* :class:`ResidualVecEnv` is the training side: an SB3 ``VecEnvWrapper`` placed directly on
+  :class:`agents.vec_env.SB3VecEnv` (under ``VecMonitor`` / ``VecNormalize``, so the base sees raw
+  observations), computing the base action from the last raw observation every step.
+* :class:`ResidualController` is the deployment side: the benchmark controller
+  :meth:`agents.AgentPolicy.controller` returns for a policy whose ``train.json`` has a
+  ``"residual"`` entry (``{"base": name, "scale": s, "base_kwargs": {...}}``).
+
+Both go through :func:`residual_action`, the same arithmetic, so a trained policy reproduces its
+training-time actions exactly, and a zero correction reproduces the base controller exactly.
+
+With ``features`` (``"features": true`` in the spec) the policy also sees what the base controller
+knows and a memoryless policy cannot (:func:`base_features`): the base's action and, for
+``force_tracking``, its lift and sprung-mass estimates (latched from the accelerometer before
+contact and from the load once the strut carries it).  The observation is then the raw one with
+these appended (``obs_dim + k``); :func:`agents.observation_adapter` applies to the raw part only.
+"""
+
+import copy
+
+import numpy as np
+
+from baselines.controller import Controller, make_controller
+
+__all__ = ["ResidualController", "ResidualVecEnv", "make_base", "residual_action", "residual_spec"]
+
+#: The base controller of each environment when ``--residual`` names none.
+DEFAULT_BASE = {"DropTest": "force_tracking", "Retraction": "pid", "Actuator": "pid"}
+
+
+def residual_spec(
+    base: str, scale: float, base_kwargs: dict | None = None, features: bool = False, shaping: dict | None = None
+) -> dict:
+    """The ``train.json`` entry of a residual policy (JSON-able).
+
+    ``shaping`` is training-only reward shaping of :class:`ResidualVecEnv` (recorded, not used when
+    acting): ``{"stroke_limit": s, "stroke_weight": w}`` subtracts ``w·max(0, obs[0] − s)/(1 − s)``
+    every step, a graded barrier before DropTest's one-time bottoming penalty (``obs[0]`` is the
+    stroke over the maximum stroke).
+    """
+    scale = float(scale)
+    if not 0.0 < scale <= 2.0:
+        raise ValueError(f"residual scale must be in (0, 2], got {scale!r}")
+    spec = {"base": str(base), "scale": scale, "base_kwargs": dict(base_kwargs or {})}
+    if features:
+        spec["features"] = True
+    if shaping:
+        unknown = set(shaping) - {"stroke_limit", "stroke_weight"}
+        if unknown:
+            raise ValueError(f"unknown shaping keys {sorted(unknown)}")
+        spec["shaping"] = {k: float(v) for k, v in shaping.items()}
+    return spec
+
+
+def num_features(base: Controller) -> int:
+    """How many entries :func:`base_features` appends for ``base``."""
+    return 3 if hasattr(base, "_s_lift") or getattr(base, "name", "") == "force_tracking" else 1
+
+
+def base_features(base: Controller, base_action: np.ndarray) -> np.ndarray:
+    """``(N, k)`` float32: the base's action, and force_tracking's lift-ratio and sprung-mass estimates
+    (mass as ``estimate / nominal − 1``), all order one."""
+    columns = [np.asarray(base_action, dtype=np.float64).reshape(len(base_action), -1)[:, :1]]
+    if num_features(base) == 3:
+        columns.append(np.nan_to_num(base._s_lift, nan=0.0)[:, None])
+        columns.append((base._s_mass / base.sprung_mass - 1.0)[:, None])
+    return np.concatenate(columns, axis=1).astype(np.float32)
+
+
+def _shadow(base: Controller) -> Controller:
+    """A copy of ``base`` with its own state arrays (to act on terminal observations without touching ``base``)."""
+    twin = copy.copy(base)
+    for key, value in base._state_arrays().items():
+        setattr(twin, key, value.copy())
+    return twin
+
+
+def make_base(env_name: str, spec: dict, config, **calibration) -> Controller:
+    """The base controller of ``spec`` designed on ``config`` with the sensor ``calibration`` (as the benchmark)."""
+    return make_controller(env_name, spec["base"], config, **calibration, **dict(spec.get("base_kwargs") or {}))
+
+
+def residual_action(base_action, correction, scale: float) -> np.ndarray:
+    """``clip(base + scale · clip(correction, -1, 1), -1, 1)`` as float32, batched ``(N, act_dim)``."""
+    base_action = np.asarray(base_action, dtype=np.float64)
+    correction = np.clip(np.asarray(correction, dtype=np.float64).reshape(base_action.shape), -1.0, 1.0)
+    return np.clip(base_action + float(scale) * correction, -1.0, 1.0).astype(np.float32)
+
+
+class ResidualController(Controller):
+    """``base`` plus ``scale ×`` a policy's correction: a benchmark controller.
+
+    Args:
+        base: the classical controller (its state is this controller's state).
+        policy: ``obs_batch (float32) -> correction batch``; e.g. an :class:`agents.AgentPolicy`.
+        scale: the correction's bound (in action units).
+        name: the leaderboard name (``agent:<algo>``).
+        adapt: ``raw obs -> obs`` the policy was trained with (:func:`agents.observation_adapter`), or ``None``.
+        features: append :func:`base_features` to the policy's observation.
+    """
+
+    def __init__(self, base: Controller, policy, scale: float, name: str, adapt=None, features: bool = False):
+        super().__init__(base.config)
+        self.base = base
+        self.policy = policy
+        self.scale = float(scale)
+        self.name = name
+        self.adapt = adapt
+        self.features = bool(features)
+        self.env_name = base.env_name
+        self.obs_dim = base.obs_dim
+        self.act_dim = base.act_dim
+
+    def reset(self, num_envs: int | None = None) -> None:
+        super().reset(num_envs)
+        self.base.reset(num_envs)
+
+    def reset_envs(self, mask: np.ndarray) -> None:
+        self.base.reset_envs(mask)
+
+    def _act(self, obs):
+        base_action = self.base.act(obs)
+        seen = np.asarray(self.adapt(obs) if self.adapt is not None else obs, dtype=np.float32)
+        if self.features:
+            seen = np.concatenate([seen, base_features(self.base, base_action)], axis=1)
+        correction = self.policy(seen)
+        return residual_action(base_action, correction, self.scale)
+
+
+def _vec_env_wrapper():
+    from stable_baselines3.common.vec_env import VecEnvWrapper
+
+    return VecEnvWrapper
+
+
+class ResidualVecEnv(_vec_env_wrapper()):
+    """An SB3 vector env whose actions are corrections to ``base``'s (see the module docs).
+
+    Must wrap the raw-observation env (:class:`agents.vec_env.SB3VecEnv`), below any
+    ``VecNormalize``.  The base acts once on every observation, when it is returned (so that its
+    action can be observed with ``features``); ``infos[i]["base_action"]`` is the base's action of
+    the step.  With ``features``, terminal observations get theirs from a copy of the base.
+    """
+
+    def __init__(self, venv, base: Controller, scale: float, features: bool = False, shaping: dict | None = None):
+        self.base = base
+        self.scale = float(scale)
+        self.features = bool(features)
+        self.shaping = dict(shaping or {})
+        space = venv.observation_space
+        if self.features:
+            from gymnasium import spaces
+
+            base.reset(1)
+            k = num_features(base)
+            low = np.concatenate([space.low, np.full(k, -10.0, dtype=np.float32)])
+            high = np.concatenate([space.high, np.full(k, 10.0, dtype=np.float32)])
+            space = spaces.Box(low, high, dtype=np.float32)
+        super().__init__(venv, observation_space=space)
+        self._base_action = None
+
+    def _observe(self, obs, base=None):
+        base = self.base if base is None else base
+        action = base.act(obs)
+        if not self.features:
+            return obs, action
+        return np.concatenate([obs, base_features(base, action)], axis=1), action
+
+    def reset(self):
+        obs = np.asarray(self.venv.reset())
+        self.base.reset(self.num_envs)
+        out, self._base_action = self._observe(obs)
+        return out
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._taken = self._base_action
+        self.venv.step_async(residual_action(self._base_action, actions, self.scale))
+
+    def step_wait(self):
+        obs, rewards, dones, infos = self.venv.step_wait()
+        obs = np.asarray(obs)
+        for i, info in enumerate(infos):
+            info["base_action"] = self._taken[i]
+        dones = np.asarray(dones, dtype=bool)
+        final = obs
+        if dones.any():
+            final = obs.copy()
+            for i in np.flatnonzero(dones):
+                final[i] = infos[i]["terminal_observation"]
+        if self.shaping:
+            limit = self.shaping.get("stroke_limit", 1.0)
+            excess = np.maximum(final[:, 0].astype(np.float64) - limit, 0.0) / max(1.0 - limit, 1e-6)
+            rewards = (rewards - self.shaping.get("stroke_weight", 0.0) * excess).astype(np.float32)
+        if dones.any():
+            if self.features:
+                terminal, _ = self._observe(final, _shadow(self.base))
+                for i in np.flatnonzero(dones):
+                    infos[i]["terminal_observation"] = terminal[i]
+            self.base.reset_envs(dones)
+        out, self._base_action = self._observe(obs)
+        return out, rewards, dones, infos

@@ -1,0 +1,107 @@
+"""Ship a trained run to ``agents/policies/<Env>_<algo>/`` only if it meets its targets: ``python -m agents.ship``.
+
+Runs the benchmark's full suites (:func:`baselines.benchmark.run`) with the classical controllers the
+targets compare with and the run's policy, checks :func:`agents.evaluate.agent_targets` (DropTest: all;
+Retraction: the suites of ``--suites``, default ``nominal``), prints the table and, if every target
+holds (or with ``--force``), copies ``model.zip``, ``vecnormalize.pkl`` and ``train.json`` into the
+policy directory, with the benchmark figures of every suite (``"benchmark"``) and the target results
+(``"targets"``) added to ``train.json``; for a ``best/`` directory the run's wall time comes from the
+run's own ``train.json``.  ``tests/test_agents_shipped.py`` re-checks shipped policies.
+
+Example::
+
+    python -m agents.ship runs/DropTest_ppo_s0/best
+"""
+
+import argparse
+import json
+import shutil
+from pathlib import Path
+
+import agents
+from agents.evaluate import agent_targets
+
+#: The classical controllers each environment's targets compare with.
+COMPARE = {"DropTest": ["passive", "force_tracking", "skyhook", "lqr"], "Retraction": ["pid", "lqr"]}
+#: The figures recorded per suite.
+FIGURES = {
+    "DropTest": ("mean_peak_ground_force_W", "mean_ideal_ratio", "bottoming_rate", "bounce_rate", "mean_efficiency"),
+    "Retraction": ("force_rms_error", "peak_actuator_force", "uplock_rate", "mean_retraction_time"),
+}
+
+
+def check(source, suites=None, quick=False, out="results/ship", progress=False) -> dict:
+    """``{"policy", "rows", "figures", "targets", "ok", "name"}``: a policy on the benchmark, its targets checked.
+
+    Retraction's targets are filtered to ``suites`` (default ``nominal``); DropTest's all count.
+    """
+    from baselines import benchmark
+
+    policy = agents.load(source)
+    env = policy.env_name
+    (name,) = agents.register_agents([(f"ship-{policy.algo}", policy)])
+    report = benchmark.run([env], COMPARE.get(env, []) + [name], quick=quick, out=out, plots=False, progress=progress)
+    rows = report["rows"]
+    targets = agent_targets(env, rows, [name])
+    if env != "DropTest":
+        wanted = suites or ("nominal",)
+        targets = [t for t in targets if any(f"({s})" in t[0] for s in wanted)]
+    keys = FIGURES.get(env, ())
+    figures = {r["suite"]: {k: r[k] for k in keys if k in r} for r in rows if r["controller"] == name}
+    ok = bool(targets) and all(t[1] for t in targets)
+    return {"policy": policy, "rows": rows, "figures": figures, "targets": targets, "ok": ok, "name": name}
+
+
+def ship(source, result: dict, dest=None) -> Path:
+    """Copy the run's files into ``dest`` (default ``agents/policies/<Env>_<algo>``) with the figures recorded."""
+    source = Path(source)
+    policy = result["policy"]
+    dest = Path(dest) if dest else agents.POLICY_DIR / f"{policy.env_name}_{policy.algo}"
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in ("model.zip", "vecnormalize.pkl"):
+        if (source / name).exists():
+            shutil.copy(source / name, dest / name)
+    meta = json.loads((source / "train.json").read_text())
+    run = source.parent / "train.json"
+    if source.name == "best" and run.exists():  # the run's wall time, speed and command
+        record = json.loads(run.read_text())
+        for key in ("wall_time_s", "validation_wall_s", "env_steps_per_s", "command"):
+            if key in record:
+                meta[key] = record[key]
+        meta["run_num_timesteps"] = record.get("num_timesteps")
+    meta.pop("files", None)
+    meta["benchmark"] = result["figures"]
+    meta["targets"] = [{"target": t, "holds": ok, "detail": d} for t, ok, d in result["targets"]]
+    (dest / "train.json").write_text(json.dumps(meta, indent=2) + "\n")
+    return dest
+
+
+def main(argv=None) -> int:
+    from baselines import benchmark
+
+    parser = argparse.ArgumentParser(prog="python -m agents.ship", description=__doc__.splitlines()[0])
+    parser.add_argument("source", help="a run or policy directory (e.g. runs/DropTest_ppo_s0/best)")
+    parser.add_argument("--suites", help="comma-separated suites whose Retraction targets must hold (default nominal)")
+    parser.add_argument("--dest", help="policy directory (default agents/policies/<Env>_<algo>)")
+    parser.add_argument("--force", action="store_true", help="ship even if a target fails")
+    parser.add_argument("--dry-run", action="store_true", help="check only")
+    parser.add_argument("--torch-threads", type=int, default=1)
+    args = parser.parse_args(argv)
+    import torch
+
+    torch.set_num_threads(args.torch_threads)
+    result = check(args.source, args.suites.split(",") if args.suites else None)
+    print(benchmark._format(result["rows"], markdown=False))
+    for what, ok, detail in result["targets"]:
+        print(f"  [{'PASS' if ok else 'FAIL'}] {what}\n         {detail}")
+    if args.dry_run:
+        return 0 if result["ok"] else 1
+    if not (result["ok"] or args.force):
+        print("not shipped: a target fails (--force to ship anyway)")
+        return 1
+    print(f"shipped to {ship(args.source, result, args.dest)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

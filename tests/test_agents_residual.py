@@ -1,0 +1,181 @@
+"""Residual RL (agents.residual): base controller + bounded correction, in training and in the benchmark."""
+
+import json
+
+import numpy as np
+import pytest
+
+import gear_env  # noqa: F401  (registers the environments)
+
+pytest.importorskip("stable_baselines3")
+torch = pytest.importorskip("torch")
+
+import agents  # noqa: E402
+from agents import train as agent_train  # noqa: E402
+from agents.residual import ResidualController, ResidualVecEnv, make_base, residual_action, residual_spec  # noqa: E402
+from baselines import benchmark  # noqa: E402
+from baselines.controller import make_controller, rollout  # noqa: E402
+
+DROP = "gear_env/DropTest-v0"
+#: Short episodes on part of the Monte-Carlo spread (the training calibration differs from the nominal's).
+FAST_KWARGS = {"max_episode_steps": 120, "sink_rate_range": [2.4384, 3.6576], "lift_ratio_range": [0.0, 1.0]}
+SPEC = {"base": "force_tracking", "scale": 0.3, "features": True}
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _one_torch_thread():
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+@pytest.fixture(autouse=True)
+def _restore_agent_registry():
+    from baselines.controller import AGENT_LOADERS
+
+    before = dict(AGENT_LOADERS)
+    yield
+    AGENT_LOADERS.clear()
+    AGENT_LOADERS.update(before)
+
+
+@pytest.fixture(scope="module")
+def residual_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("residual_run")
+    record = agent_train.train(
+        DROP, "ppo", timesteps=1024, seed=0, n_envs=4, out=out, env_kwargs=FAST_KWARGS, residual=SPEC,
+        hyperparams={"n_steps": 128, "batch_size": 128, "n_epochs": 2},
+        eval_freq=0, checkpoint_freq=0, eval_size=4, eval_suites=["nominal"], progress=False, verbose=0,
+    )  # fmt: skip
+    return out, record
+
+
+def _zero(obs):
+    return np.zeros((len(obs), 1))
+
+
+def _same_metrics(a, b):
+    np.testing.assert_array_equal([list(m.values()) for m in a], [list(m.values()) for m in b])
+
+
+def test_residual_action_is_bounded_and_clipped():
+    base = np.array([[0.9], [-0.2], [-1.0]], dtype=np.float32)
+    out = residual_action(base, np.array([[1.0], [5.0], [-0.5]]), 0.3)
+    assert out.dtype == np.float32
+    np.testing.assert_allclose(out[:, 0], [1.0, 0.1, -1.0], rtol=0, atol=1e-7)
+    np.testing.assert_array_equal(residual_action(base, np.zeros((3, 1)), 0.3), base)
+    with pytest.raises(ValueError):
+        residual_spec("pid", 0.0)
+
+
+@pytest.mark.parametrize(
+    ("env", "base", "suites"),
+    [("DropTest", "force_tracking", ("nominal", "far25_limit", "monte_carlo")), ("Retraction", "pid", ("nominal",))],
+)
+def test_zero_residual_reproduces_the_base_controller_exactly(env, base, suites):
+    bench = benchmark.ENVS[env]
+    for suite in (s for s in bench.suites if s.name in suites):
+        calibration = bench.calibration(suite)
+        n = suite.size(quick=True)
+        expected, _ = rollout(bench.make_env(suite, n), make_controller(env, base, suite.config, **calibration),
+                              seed=suite.seed)  # fmt: skip
+        spec = residual_spec(base, 0.3)
+        controller = ResidualController(make_base(env, spec, suite.config, **calibration), _zero, 0.3, "zero")
+        got, _ = rollout(bench.make_env(suite, n), controller, seed=suite.seed)
+        _same_metrics(expected, got)
+
+
+def test_zero_residual_training_env_reproduces_the_base_controller():
+    """The training wrapper (base reset per sub-env on autoreset) with zero corrections is the base controller."""
+    n, steps = 3, 150
+    kwargs = dict(FAST_KWARGS, max_episode_steps=60)
+    venv = agent_train.make_vec_env(DROP, n, kwargs, record_metrics=True, residual=residual_spec(**SPEC))
+    inner = venv.venv
+    assert isinstance(inner, ResidualVecEnv) and venv.observation_space.shape == (8 + 3,)
+    venv.seed(11)
+    obs = venv.reset()
+    config = inner.unwrapped.env.config
+    reference = make_controller("DropTest", "force_tracking", config, **agent_train._calibration(DROP, kwargs, config))
+    reference.reset(n)
+    for _ in range(steps):  # several autoresets per member
+        expected = reference.act(obs[:, :8])
+        np.testing.assert_array_equal(obs[:, 8], expected[:, 0])  # the base's action is observed (features)
+        obs, _, dones, infos = venv.step(np.zeros((n, 1), dtype=np.float32))
+        np.testing.assert_array_equal(np.array([i["base_action"] for i in infos]), expected)
+        for i in np.flatnonzero(dones):
+            assert infos[i]["terminal_observation"].shape == (11,)
+        if dones.any():
+            reference.reset_envs(dones)
+    venv.close()
+
+
+def test_trained_residual_policy_records_and_reproduces_base_plus_correction(residual_run):
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    out, record = residual_run
+    saved = json.loads((out / "train.json").read_text())
+    assert saved["residual"] == {"base": "force_tracking", "scale": 0.3, "base_kwargs": {}, "features": True}
+    assert json.loads((out / "train.json").read_text())["residual"]["features"]
+    assert record["residual"] == saved["residual"]
+    policy = agents.load(out)
+    assert policy.residual["base"] == "force_tracking"
+
+    # Training side: the wrapper under the saved normalization, acting with the model's corrections.
+    n, kwargs = 4, dict(FAST_KWARGS, max_episode_steps=80)
+    venv = agent_train.make_vec_env(DROP, n, kwargs, residual=policy.residual)
+    norm = VecNormalize.load(str(out / "vecnormalize.pkl"), venv)
+    norm.training, norm.norm_reward = False, False
+    config = venv.unwrapped.env.config
+    controller = policy.controller(config, **agent_train._calibration(DROP, kwargs, config))
+    assert isinstance(controller, ResidualController) and controller.name == "agent:ppo"
+    norm.seed(3)
+    obs = norm.reset()
+    raw = norm.get_original_obs()
+    controller.reset(n)
+    moved = 0.0
+    for _ in range(200):
+        correction, _ = policy.model.predict(obs, deterministic=True)
+        deployed = controller.act(raw[:, :8])  # the benchmark's path: raw observations in, full action out
+        obs, _, dones, infos = norm.step(correction)
+        executed = residual_action(np.array([i["base_action"] for i in infos]), correction, 0.3)
+        np.testing.assert_array_equal(deployed, executed)
+        moved = max(moved, float(np.abs(executed - np.array([i["base_action"] for i in infos])).max()))
+        raw = norm.get_original_obs()
+        if dones.any():
+            controller.reset_envs(dones)
+    assert moved > 1e-4  # the correction is not trivially zero
+    norm.close()
+
+
+def test_residual_agent_runs_in_the_benchmark(residual_run, tmp_path):
+    out, _ = residual_run
+    (name,) = agents.register_agents([("res", out)])
+    report = benchmark.run(["DropTest"], ["force_tracking", name], quick=True, out=tmp_path, plots=False,
+                           progress=False)  # fmt: skip
+    rows = {(r["suite"], r["controller"]): r for r in report["rows"]}
+    assert rows[("nominal", name)]["num_drops"] == 1
+    assert np.isfinite(rows[("monte_carlo", name)]["mean_peak_ground_force_W"])
+
+
+def test_training_only_stroke_barrier_shapes_the_reward():
+    kwargs = dict(FAST_KWARGS, max_episode_steps=300, sink_rate_range=[3.6576, 3.6576], lift_ratio_range=[0.0, 0.0])
+    shaping = {"stroke_limit": 0.9, "stroke_weight": 0.5}
+    plain = agent_train.make_vec_env(DROP, 2, kwargs, residual=residual_spec("force_tracking", 0.3))
+    shaped = agent_train.make_vec_env(DROP, 2, kwargs, residual=residual_spec("force_tracking", 0.3, shaping=shaping))
+    assert residual_spec("force_tracking", 0.3, shaping=shaping)["shaping"] == shaping
+    for env in (plain, shaped):
+        env.seed(4)
+        env.reset()
+    charged = 0.0
+    for _ in range(300):
+        action = np.full((2, 1), 0.5, dtype=np.float32)  # open: the stroke runs deep
+        obs, r0, dones, infos = plain.step(action)
+        _, r1, _, _ = shaped.step(action)
+        final = np.array([i["terminal_observation"] if d else o for o, d, i in zip(obs, dones, infos, strict=True)])
+        expected = 0.5 * np.maximum(final[:, 0] - 0.9, 0.0) / 0.1
+        np.testing.assert_allclose(r0 - r1, expected, rtol=1e-5, atol=1e-6)
+        charged += expected.sum()
+    assert charged > 0
+    with pytest.raises(ValueError):
+        residual_spec("force_tracking", 0.3, shaping={"nope": 1})

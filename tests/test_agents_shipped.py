@@ -1,0 +1,66 @@
+"""The shipped policies (agents/policies/<Env>_<algo>/) load and meet the issue's targets on the benchmark.
+
+Targets (issue 5), checked with the benchmark's own functions (:func:`baselines.benchmark.run`,
+:func:`agents.evaluate.agent_targets`): DropTest nominal at least 15 % below the best fixed orifice
+without bottoming; Monte-Carlo mean at least 20 % below it, no more bottoming, below the best
+semi-active controller (the quick 64-drop suite here; the full 1,000-drop figures are in README.md and
+in each policy's ``train.json``, written by ``python -m agents.ship``); Retraction nominal force-path
+RMS error below the PID's with a peak actuator force no higher.  The nominal figures must also match
+the ones recorded at shipping.  Skipped while nothing is shipped.
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+torch = pytest.importorskip("torch")
+
+import agents  # noqa: E402
+from agents.ship import check  # noqa: E402
+
+SHIPPED = {p.name: p for p in agents.shipped_policies()}
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _one_torch_thread():
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+@pytest.fixture(autouse=True)
+def _restore_agent_registry():
+    from baselines.controller import AGENT_LOADERS
+
+    before = dict(AGENT_LOADERS)
+    yield
+    AGENT_LOADERS.clear()
+    AGENT_LOADERS.update(before)
+
+
+@pytest.mark.skipif(not SHIPPED, reason="no policy shipped in agents/policies/")
+def test_shipped_policies_are_small_and_documented():
+    for name, path in SHIPPED.items():
+        size = sum(f.stat().st_size for f in path.iterdir() if f.is_file())
+        assert size < 500_000, f"{name}: {size} bytes"
+        meta = json.loads((path / "train.json").read_text())
+        assert meta["residual"]["base"] and 0 < meta["residual"]["scale"] <= 1
+        assert meta["wall_time_s"] < 20 * 60, f"{name}: trained in {meta['wall_time_s']:.0f} s"
+        assert meta["seed"] == 0 and meta["command"].startswith("python -m agents.train")
+
+
+@pytest.mark.parametrize("name", sorted(SHIPPED))
+def test_shipped_policy_meets_its_targets(name, tmp_path):
+    result = check(name, quick=True, out=tmp_path)  # the benchmark's run + agents.evaluate.agent_targets
+    assert result["targets"], result["rows"]
+    failed = [f"{what}: {detail}" for what, ok, detail in result["targets"] if not ok]
+    assert not failed, failed
+    # The nominal suite is the benchmark's own (one deterministic episode): the figures recorded when shipped.
+    recorded = result["policy"].meta["benchmark"]["nominal"]
+    for key, value in result["figures"]["nominal"].items():
+        np.testing.assert_allclose(value, recorded[key], rtol=1e-9, err_msg=key)
+    if result["policy"].env_name == "DropTest":  # the ratio to the ideal peak force is reported on every suite
+        assert all(np.isfinite(f["mean_ideal_ratio"]) for f in result["figures"].values())
