@@ -30,21 +30,44 @@ import numpy as np
 
 from baselines.controller import Controller, make_controller
 
-__all__ = ["ResidualController", "ResidualVecEnv", "make_base", "residual_action", "residual_spec"]
+__all__ = [
+    "ResidualController",
+    "ResidualVecEnv",
+    "make_base",
+    "residual_action",
+    "residual_spec",
+    "stroke_gate",
+    "zero_correction",
+]
 
 #: The base controller of each environment when ``--residual`` names none.
 DEFAULT_BASE = {"DropTest": "force_tracking", "Retraction": "pid", "Actuator": "pid"}
 
 
 def residual_spec(
-    base: str, scale: float, base_kwargs: dict | None = None, features: bool = False, shaping: dict | None = None
+    base: str,
+    scale: float,
+    base_kwargs: dict | None = None,
+    features: bool = False,
+    shaping: dict | None = None,
+    gate: dict | None = None,
+    zero_init: bool = False,
 ) -> dict:
     """The ``train.json`` entry of a residual policy (JSON-able).
 
     ``shaping`` is training-only reward shaping of :class:`ResidualVecEnv` (recorded, not used when
     acting): ``{"stroke_limit": s, "stroke_weight": w}`` subtracts ``w·max(0, obs[0] − s)/(1 − s)``
     every step, a graded barrier before DropTest's one-time bottoming penalty (``obs[0]`` is the
-    stroke over the maximum stroke).
+    stroke over the maximum stroke); ``{"action_weight": w}`` subtracts ``w·mean(correction²)`` every
+    step (a pull toward the base controller); ``{"time_limit": t, "time_weight": w}`` subtracts ``w``
+    every step whose observation ``obs[time_column]`` (default 9: Retraction's time over its nominal
+    time) exceeds ``t`` (so that a slower retraction is not rewarded).
+
+    ``gate`` (``{"start": a, "end": b}``, used when acting too) scales the correction by
+    ``clip((b − obs[0]) / (b − a), 0, 1)``: 1 up to the stroke fraction ``a``, 0 from ``b`` on, so that
+    near DropTest's stop the base controller acts alone (:func:`stroke_gate`).  ``zero_init`` (training
+    only) zeroes the policy's output layer so that training starts from a zero correction
+    (:func:`zero_correction`).
     """
     scale = float(scale)
     if not 0.0 < scale <= 2.0:
@@ -53,11 +76,56 @@ def residual_spec(
     if features:
         spec["features"] = True
     if shaping:
-        unknown = set(shaping) - {"stroke_limit", "stroke_weight"}
+        unknown = set(shaping) - set(SHAPING_KEYS)
         if unknown:
             raise ValueError(f"unknown shaping keys {sorted(unknown)}")
         spec["shaping"] = {k: float(v) for k, v in shaping.items()}
+    if gate:
+        if set(gate) != {"start", "end"} or not float(gate["start"]) < float(gate["end"]):
+            raise ValueError(f"gate must be {{'start': a, 'end': b}} with a < b, got {gate!r}")
+        spec["gate"] = {k: float(v) for k, v in gate.items()}
+    if zero_init:
+        spec["zero_init"] = True
     return spec
+
+
+#: The training-only reward shaping terms of :class:`ResidualVecEnv` (see :func:`residual_spec`).
+SHAPING_KEYS = ("stroke_limit", "stroke_weight", "action_weight", "time_limit", "time_weight", "time_column")
+
+
+def stroke_gate(obs, gate: dict | None) -> np.ndarray | None:
+    """``(N, 1)`` factor ``clip((end − obs[:, 0]) / (end − start), 0, 1)`` of the correction (``None``: no gate)."""
+    if not gate:
+        return None
+    stroke = np.asarray(obs, dtype=np.float64)[:, :1]
+    return np.clip((gate["end"] - stroke) / (gate["end"] - gate["start"]), 0.0, 1.0)
+
+
+def zero_correction(model, log_std: float = -1.0) -> None:
+    """Zero the output layer of an SB3 model's actor (the deterministic correction is then 0 everywhere).
+
+    SAC: ``actor.mu`` zeroed and ``actor.log_std`` made the constant ``log_std``; TD3: the actor's last
+    linear layer zeroed (and copied to the target actor); PPO: ``action_net`` zeroed.
+    """
+    import torch as th
+
+    policy = model.policy
+    with th.no_grad():
+        if hasattr(policy, "actor") and hasattr(policy.actor, "mu"):
+            mu = policy.actor.mu
+            linear = [m for m in mu.modules() if isinstance(m, th.nn.Linear)][-1]
+            linear.weight.zero_()
+            linear.bias.zero_()
+            if isinstance(getattr(policy.actor, "log_std", None), th.nn.Linear):
+                policy.actor.log_std.weight.zero_()
+                policy.actor.log_std.bias.fill_(float(log_std))
+            if getattr(policy, "actor_target", None) is not None:
+                policy.actor_target.load_state_dict(policy.actor.state_dict())
+        elif hasattr(policy, "action_net"):
+            policy.action_net.weight.zero_()
+            policy.action_net.bias.zero_()
+        else:
+            raise TypeError(f"zero_correction: unknown policy {type(policy).__name__}")
 
 
 def num_features(base: Controller) -> int:
@@ -88,10 +156,13 @@ def make_base(env_name: str, spec: dict, config, **calibration) -> Controller:
     return make_controller(env_name, spec["base"], config, **calibration, **dict(spec.get("base_kwargs") or {}))
 
 
-def residual_action(base_action, correction, scale: float) -> np.ndarray:
-    """``clip(base + scale · clip(correction, -1, 1), -1, 1)`` as float32, batched ``(N, act_dim)``."""
+def residual_action(base_action, correction, scale: float, gate=None) -> np.ndarray:
+    """``clip(base + scale · gate · clip(correction, -1, 1), -1, 1)`` as float32, batched ``(N, act_dim)``
+    (``gate``: ``None`` or the :func:`stroke_gate` factor)."""
     base_action = np.asarray(base_action, dtype=np.float64)
     correction = np.clip(np.asarray(correction, dtype=np.float64).reshape(base_action.shape), -1.0, 1.0)
+    if gate is not None:
+        correction = correction * gate
     return np.clip(base_action + float(scale) * correction, -1.0, 1.0).astype(np.float32)
 
 
@@ -107,8 +178,11 @@ class ResidualController(Controller):
         features: append :func:`base_features` to the policy's observation.
     """
 
-    def __init__(self, base: Controller, policy, scale: float, name: str, adapt=None, features: bool = False):
+    def __init__(
+        self, base: Controller, policy, scale: float, name: str, adapt=None, features: bool = False, gate=None
+    ):
         super().__init__(base.config)
+        self.gate = dict(gate) if gate else None
         self.base = base
         self.policy = policy
         self.scale = float(scale)
@@ -132,7 +206,7 @@ class ResidualController(Controller):
         if self.features:
             seen = np.concatenate([seen, base_features(self.base, base_action)], axis=1)
         correction = self.policy(seen)
-        return residual_action(base_action, correction, self.scale)
+        return residual_action(base_action, correction, self.scale, stroke_gate(obs, self.gate))
 
 
 def _vec_env_wrapper():
@@ -150,8 +224,11 @@ class ResidualVecEnv(_vec_env_wrapper()):
     the step.  With ``features``, terminal observations get theirs from a copy of the base.
     """
 
-    def __init__(self, venv, base: Controller, scale: float, features: bool = False, shaping: dict | None = None):
+    def __init__(
+        self, venv, base: Controller, scale: float, features: bool = False, shaping: dict | None = None, gate=None
+    ):
         self.base = base
+        self.gate = dict(gate) if gate else None
         self.scale = float(scale)
         self.features = bool(features)
         self.shaping = dict(shaping or {})
@@ -166,6 +243,7 @@ class ResidualVecEnv(_vec_env_wrapper()):
             space = spaces.Box(low, high, dtype=np.float32)
         super().__init__(venv, observation_space=space)
         self._base_action = None
+        self._raw_obs = None
 
     def _observe(self, obs, base=None):
         base = self.base if base is None else base
@@ -177,12 +255,15 @@ class ResidualVecEnv(_vec_env_wrapper()):
     def reset(self):
         obs = np.asarray(self.venv.reset())
         self.base.reset(self.num_envs)
+        self._raw_obs = obs
         out, self._base_action = self._observe(obs)
         return out
 
     def step_async(self, actions: np.ndarray) -> None:
         self._taken = self._base_action
-        self.venv.step_async(residual_action(self._base_action, actions, self.scale))
+        self._correction = np.clip(np.asarray(actions, dtype=np.float64).reshape(self._base_action.shape), -1, 1)
+        gate = stroke_gate(self._raw_obs, self.gate)
+        self.venv.step_async(residual_action(self._base_action, actions, self.scale, gate))
 
     def step_wait(self):
         obs, rewards, dones, infos = self.venv.step_wait()
@@ -198,12 +279,18 @@ class ResidualVecEnv(_vec_env_wrapper()):
         if self.shaping:
             limit = self.shaping.get("stroke_limit", 1.0)
             excess = np.maximum(final[:, 0].astype(np.float64) - limit, 0.0) / max(1.0 - limit, 1e-6)
-            rewards = (rewards - self.shaping.get("stroke_weight", 0.0) * excess).astype(np.float32)
+            penalty = self.shaping.get("stroke_weight", 0.0) * excess
+            penalty = penalty + self.shaping.get("action_weight", 0.0) * np.mean(self._correction**2, axis=1)
+            if "time_limit" in self.shaping:
+                late = final[:, int(self.shaping.get("time_column", 9))] > self.shaping["time_limit"]
+                penalty = penalty + self.shaping.get("time_weight", 0.0) * late
+            rewards = (rewards - penalty).astype(np.float32)
         if dones.any():
             if self.features:
                 terminal, _ = self._observe(final, _shadow(self.base))
                 for i in np.flatnonzero(dones):
                     infos[i]["terminal_observation"] = terminal[i]
             self.base.reset_envs(dones)
+        self._raw_obs = obs
         out, self._base_action = self._observe(obs)
         return out, rewards, dones, infos

@@ -217,7 +217,8 @@ def make_vec_env(
 
         base = make_base(env_name(env_id), residual, vec.config, **_calibration(env_id, env_kwargs, vec.config))
         features, shaping = bool(residual.get("features")), residual.get("shaping")
-        venv = ResidualVecEnv(venv, base, residual["scale"], features=features, shaping=shaping)
+        gate = residual.get("gate")
+        venv = ResidualVecEnv(venv, base, residual["scale"], features=features, shaping=shaping, gate=gate)
     return VecMonitor(venv)
 
 
@@ -520,6 +521,10 @@ def train(
     policy = kwargs.pop("policy", "MlpPolicy")
     tb_log = str(tensorboard) if tensorboard else None
     model = cls(policy, env, seed=seed, device=device, verbose=verbose, tensorboard_log=tb_log, **kwargs)
+    if setup.residual and setup.residual.get("zero_init"):  # start from the base controller exactly
+        from agents.residual import zero_correction
+
+        zero_correction(model)
 
     meta = {
         "env_id": env_id,

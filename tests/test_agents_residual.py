@@ -179,3 +179,83 @@ def test_training_only_stroke_barrier_shapes_the_reward():
     assert charged > 0
     with pytest.raises(ValueError):
         residual_spec("force_tracking", 0.3, shaping={"nope": 1})
+
+
+def test_stroke_gate_turns_the_correction_off_near_the_stop():
+    from agents.residual import stroke_gate
+
+    gate = {"start": 0.9, "end": 0.95}
+    obs = np.array([[0.5, 0.0], [0.925, 0.0], [0.96, 0.0]])
+    factor = stroke_gate(obs, gate)
+    np.testing.assert_allclose(factor[:, 0], [1.0, 0.5, 0.0])
+    assert stroke_gate(obs, None) is None
+    base = np.zeros((3, 1))
+    np.testing.assert_allclose(residual_action(base, np.ones((3, 1)), 0.2, factor)[:, 0], [0.2, 0.1, 0.0], rtol=1e-6)
+    assert residual_spec("force_tracking", 0.1, gate=gate)["gate"] == gate
+    with pytest.raises(ValueError):
+        residual_spec("force_tracking", 0.1, gate={"start": 0.95, "end": 0.9})
+    # Training: the gated env steps as the ungated one does with the gated correction.
+    kwargs = dict(FAST_KWARGS, max_episode_steps=300, sink_rate_range=[3.6576, 3.6576], lift_ratio_range=[0.0, 0.0])
+    gated = agent_train.make_vec_env(DROP, 2, kwargs, residual=residual_spec("force_tracking", 0.5, gate=gate))
+    plain = agent_train.make_vec_env(DROP, 2, kwargs, residual=residual_spec("force_tracking", 0.5))
+    for env in (gated, plain):
+        env.seed(3)
+    obs_g, obs_p = gated.reset(), plain.reset()
+    ones = np.ones((2, 1), dtype=np.float32)
+    gated_steps = 0
+    for _ in range(300):
+        factor = stroke_gate(obs_p, gate)
+        gated_steps += int((factor < 1).sum())
+        obs_g, r_g, _, _ = gated.step(ones)
+        obs_p, r_p, _, _ = plain.step((ones * factor).astype(np.float32))
+        np.testing.assert_array_equal(obs_g, obs_p)
+        np.testing.assert_array_equal(r_g, r_p)
+    assert gated_steps > 0
+    # Deployment: the benchmark controller applies the same gate (its policy sees the raw observation here).
+    bench = benchmark.ENVS["DropTest"]
+    suite = next(s for s in bench.suites if s.name == "nominal")
+    calibration = bench.calibration(suite)
+    spec = residual_spec("force_tracking", 0.5)
+    runs = []
+    for policy, g in ((lambda o: np.ones((len(o), 1)), gate), (lambda o: stroke_gate(o, gate), None)):
+        controller = ResidualController(
+            make_base("DropTest", spec, suite.config, **calibration), policy, 0.5, "g", gate=g
+        )
+        runs.append(rollout(bench.make_env(suite, 1), controller, seed=suite.seed)[0])
+    _same_metrics(*runs)
+
+
+@pytest.mark.parametrize("algo", ["sac", "td3", "ppo"])
+def test_zero_init_starts_from_the_base_controller(algo, tmp_path):
+    from agents.residual import zero_correction
+
+    spec = residual_spec("force_tracking", 0.3, features=True, zero_init=True)
+    assert spec["zero_init"] is True
+    env = agent_train.make_vec_env(DROP, 2, FAST_KWARGS, residual=spec)
+    model = agent_train.algo_class(algo)(
+        "MlpPolicy", env, seed=0, device="cpu", **({"n_steps": 64} if algo == "ppo" else {})
+    )
+    zero_correction(model)
+    obs = env.reset()
+    action, _ = model.predict(obs, deterministic=True)
+    np.testing.assert_array_equal(action, np.zeros_like(action))
+
+
+def test_action_and_time_shaping_terms():
+    retraction = "gear_env/Retraction-v0"
+    shaping = {"action_weight": 0.5, "time_limit": 0.2, "time_weight": 0.01}
+    plain = agent_train.make_vec_env(retraction, 2, {}, residual=residual_spec("pid", 0.3))
+    shaped = agent_train.make_vec_env(retraction, 2, {}, residual=residual_spec("pid", 0.3, shaping=shaping))
+    for env in (plain, shaped):
+        env.seed(1)
+        env.reset()
+    late = 0
+    for _ in range(200):
+        action = np.full((2, 1), 0.4, dtype=np.float32)
+        obs, r0, dones, infos = plain.step(action)
+        _, r1, _, _ = shaped.step(action)
+        final = np.array([i["terminal_observation"] if d else o for o, d, i in zip(obs, dones, infos, strict=True)])
+        expected = 0.5 * 0.16 + 0.01 * (final[:, 9] > 0.2)
+        np.testing.assert_allclose(r0 - r1, expected, rtol=1e-5, atol=1e-6)
+        late += int((final[:, 9] > 0.2).sum())
+    assert late > 0
