@@ -15,3 +15,24 @@ def passive_drop():
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)
+
+
+@pytest.fixture(scope="module")
+def one_torch_thread():
+    """Training tests on one torch thread: two threads on this 2-core machine ran PPO 28 times slower."""
+    torch = pytest.importorskip("torch")
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+@pytest.fixture
+def restore_agent_registry():
+    """Agents registered by a test must not leak into other modules' benchmark runs."""
+    from baselines.controller import AGENT_LOADERS
+
+    before = dict(AGENT_LOADERS)
+    yield
+    AGENT_LOADERS.clear()
+    AGENT_LOADERS.update(before)

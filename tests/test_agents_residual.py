@@ -22,22 +22,7 @@ FAST_KWARGS = {"max_episode_steps": 120, "sink_rate_range": [2.4384, 3.6576], "l
 SPEC = {"base": "force_tracking", "scale": 0.3, "features": True}
 
 
-@pytest.fixture(autouse=True, scope="module")
-def _one_torch_thread():
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
-
-
-@pytest.fixture(autouse=True)
-def _restore_agent_registry():
-    from baselines.controller import AGENT_LOADERS
-
-    before = dict(AGENT_LOADERS)
-    yield
-    AGENT_LOADERS.clear()
-    AGENT_LOADERS.update(before)
+pytestmark = pytest.mark.usefixtures("one_torch_thread", "restore_agent_registry")
 
 
 @pytest.fixture(scope="module")

@@ -23,22 +23,7 @@ from agents.ship import check  # noqa: E402
 SHIPPED = {p.name: p for p in agents.shipped_policies()}
 
 
-@pytest.fixture(autouse=True, scope="module")
-def _one_torch_thread():
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
-
-
-@pytest.fixture(autouse=True)
-def _restore_agent_registry():
-    from baselines.controller import AGENT_LOADERS
-
-    before = dict(AGENT_LOADERS)
-    yield
-    AGENT_LOADERS.clear()
-    AGENT_LOADERS.update(before)
+pytestmark = pytest.mark.usefixtures("one_torch_thread", "restore_agent_registry")
 
 
 @pytest.mark.skipif(not SHIPPED, reason="no policy shipped in agents/policies/")
