@@ -109,6 +109,7 @@ def _compare_infos(got, expected, info_keys, ended):
         np.testing.assert_array_equal(got["_" + key], expected["_" + key])
     assert ("final_info" in got) == ("final_info" in expected)
     if "final_info" in got:
+        np.testing.assert_array_equal(got["_final_info"], expected["_final_info"])
         np.testing.assert_array_equal(got["_final_obs"], expected["_final_obs"])
         for i in np.flatnonzero(got["_final_obs"]):
             np.testing.assert_allclose(got["final_obs"][i], expected["final_obs"][i], rtol=1e-12, atol=1e-7)
@@ -127,6 +128,7 @@ def check_vector_equals_singles(env_class, vector_class, info_keys, mode, scenar
     vector = vector_class(n, max_episode_steps=max_steps, autoreset_mode=mode, **scenario)
     reference = _singles(env_class, n, max_steps, mode, scenario)
     assert vector.metadata["autoreset_mode"] == mode
+    assert vector.single_observation_space == reference.single_observation_space
     assert vector.observation_space == reference.observation_space
     assert vector.action_space == reference.action_space
     obs, info = vector.reset(seed=11)

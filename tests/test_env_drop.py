@@ -7,10 +7,9 @@ from dataclasses import replace
 import gymnasium as gym
 import numpy as np
 import pytest
-from env_checks import check_non_finite_action, check_pickle, check_seeded_runs
+from env_checks import check_non_finite_action, check_pickle, check_seeded_runs, check_vector_equals_singles
 from gymnasium.utils.env_checker import check_env
-from gymnasium.vector import AutoresetMode, SyncVectorEnv
-from gymnasium.wrappers import TimeLimit
+from gymnasium.vector import AutoresetMode
 from hypothesis import given, settings
 from hypothesis import strategies as hs
 
@@ -202,66 +201,14 @@ def test_non_finite_state_raises():
         env.step(np.array([0.0]))
 
 
-def _singles(n, max_steps, mode, scenario):
-    return SyncVectorEnv([lambda: TimeLimit(DropTestEnv(**scenario), max_steps) for _ in range(n)], autoreset_mode=mode)
-
-
-def _compare_metrics(got, expected):
-    # The single env can't see TimeLimit's truncation, so it reports metrics only where it terminates or
-    # reaches config.duration; the vector env (self-truncating) reports them on every ended episode.
-    if "metrics" in expected:
-        shared = expected["_metrics"]
-        assert got["_metrics"][shared].all()
-        np.testing.assert_allclose(
-            got["metrics"]["peak_ground_force"][shared], expected["metrics"]["peak_ground_force"][shared], rtol=1e-12
-        )
-
-
-def _compare_infos(got, expected, ended):
-    for key in INFO_KEYS:
-        np.testing.assert_allclose(got[key], expected[key], rtol=1e-12, atol=1e-12, err_msg=key)
-        np.testing.assert_array_equal(got["_" + key], expected["_" + key])
-    assert ("final_info" in got) == ("final_info" in expected)
-    if "final_info" in got:
-        np.testing.assert_array_equal(got["_final_info"], expected["_final_info"])
-        np.testing.assert_array_equal(got["_final_obs"], expected["_final_obs"])
-        for i in np.flatnonzero(got["_final_obs"]):
-            np.testing.assert_allclose(got["final_obs"][i], expected["final_obs"][i], rtol=1e-12, atol=1e-7)
-        for key in INFO_KEYS:
-            np.testing.assert_allclose(got["final_info"][key], expected["final_info"][key], rtol=1e-12, atol=1e-12)
-        np.testing.assert_array_equal(got["final_info"]["_metrics"], ended)
-        _compare_metrics(got["final_info"], expected["final_info"])
-    else:
-        np.testing.assert_array_equal(got.get("_metrics", np.zeros_like(ended)), ended)
-        _compare_metrics(got, expected)
-
-
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
 def test_vector_env_equals_single_envs_across_autoreset(mode):
-    n, max_steps = 4, 40
-    vector = DropTestVectorEnv(n, max_episode_steps=max_steps, autoreset_mode=mode, **RANDOM)
-    reference = _singles(n, max_steps, mode, RANDOM)
-    assert vector.metadata["autoreset_mode"] == mode
-    assert vector.single_observation_space == reference.single_observation_space
-    assert vector.observation_space == reference.observation_space
-    assert vector.action_space == reference.action_space
-    obs, info = vector.reset(seed=11)
-    ref_obs, ref_info = reference.reset(seed=11)
-    np.testing.assert_allclose(obs, ref_obs, rtol=1e-12, atol=0)
-    _compare_infos(info, ref_info, np.zeros(n, dtype=bool))
-    rng = np.random.default_rng(2)
-    ended = 0
-    for _ in range(130):  # three episodes each
-        actions = rng.uniform(-1.2, 1.2, (n, 1))
-        got, expected = vector.step(actions), reference.step(actions)
-        np.testing.assert_allclose(got[0], expected[0], rtol=1e-12, atol=1e-7)
-        np.testing.assert_allclose(got[1], expected[1], rtol=1e-12, atol=1e-12)
-        np.testing.assert_array_equal(got[2], expected[2])
-        np.testing.assert_array_equal(got[3], expected[3])
-        _compare_infos(got[4], expected[4], got[2] | got[3])
-        ended += int(np.sum(got[2] | got[3]))
-    assert ended >= 2 * n
-    assert vector.observation_space.contains(got[0])
+    n, max_steps, steps = 4, 40, 130  # three episodes each
+    actions = np.random.default_rng(2).uniform(-1.2, 1.2, (steps, n, 1))
+    terminations, truncations = check_vector_equals_singles(
+        DropTestEnv, DropTestVectorEnv, INFO_KEYS, mode, RANDOM, max_steps, steps, actions
+    )
+    assert terminations + truncations >= 2 * n
 
 
 def test_vector_env_same_seed_as_singles_over_full_episode():
