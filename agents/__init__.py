@@ -13,9 +13,10 @@
   ``agents/hyperparams/residual_ppo.yml``); the base and scale are recorded in ``train.json`` and
   :meth:`AgentPolicy.controller` rebuilds base + correction.
 
-A policy directory (what ``agents.train`` writes under ``--out`` and ``--out/best``, and what
-ships in ``agents/policies/<Env>_<algo>/``) holds ``model.zip`` (the SB3 model),
-``vecnormalize.pkl`` (when trained with ``normalize``) and ``train.json`` (algorithm, env id and
+A policy directory (what ``agents.train`` writes under ``--out`` and ``--out/best``) holds
+``model.zip`` (the SB3 model); a shipped one (``agents/policies/<Env>_<algo>/``, written by
+``python -m agents.ship``) holds ``policy.pt`` instead, the acting part alone (:mod:`agents.export`).
+Both hold ``vecnormalize.pkl`` (when trained with ``normalize``) and ``train.json`` (algorithm, env id and
 kwargs, the training environment's observation calibration, the command, seed and validation
 figures).  rl-zoo3 run folders (``logs/<algo>/<env>_<n>/``) load too.
 

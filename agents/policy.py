@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
+from agents.export import POLICY_FILE
+
 #: Where shipped policies live: ``agents/policies/<Env>_<algo>/``.
 POLICY_DIR = Path(__file__).parent / "policies"
 #: The algorithms :mod:`agents.train` knows, by their rl-zoo3 names.
@@ -114,7 +116,8 @@ class AgentPolicy:
     """A trained SB3 model with its observation normalization: acts on raw environment observations.
 
     Attributes:
-        model: the Stable-Baselines3 model.
+        model: the Stable-Baselines3 model, or its policy alone for an exported ``policy.pt``
+            (:mod:`agents.export`); both ``predict`` alike.
         algo, env_id: the algorithm and the environment id it was trained on.
         meta: the run's ``train.json`` (empty if there was none).
         calibration: the training environment's observation calibration (``meta["calibration"]``).
@@ -211,21 +214,27 @@ class AgentPolicy:
 # Loading ---------------------------------------------------------------------------------------------------
 
 
+def _model_file(folder: Path) -> Path | None:
+    """The policy file of a directory: an exported ``policy.pt`` (:mod:`agents.export`), else ``model.zip``."""
+    return next((folder / name for name in (POLICY_FILE, "model.zip") if (folder / name).exists()), None)
+
+
 def _resolve(path_or_name, env_id=None) -> tuple[Path, Path | None, Path | None, dict]:
-    """``(model.zip, vecnormalize.pkl or None, metadata file or None, metadata)`` of a path or a shipped name."""
+    """``(policy.pt or model.zip, vecnormalize.pkl or None, metadata file or None, metadata)`` of a path or a
+    shipped name."""
     path = Path(path_or_name)
     if not path.exists():
         candidates = [POLICY_DIR / str(path_or_name)]
         if env_id is not None:
             candidates.insert(0, POLICY_DIR / f"{env_name(env_id)}_{path_or_name}")
-        found = next((c for c in candidates if (c / "model.zip").exists()), None)
+        found = next((c for c in candidates if _model_file(c) is not None), None)
         if found is None:
             shipped = ", ".join(sorted(p.name for p in shipped_policies())) or "none"
             raise FileNotFoundError(f"no policy at {path_or_name!r} (shipped policies: {shipped})")
         path = found
     if path.is_dir():
-        model = path / "model.zip"
-        if not model.exists():
+        model = _model_file(path)
+        if model is None:
             zips = sorted(path.glob("*.zip"))  # an rl-zoo3 run folder: <env>.zip (and best_model.zip)
             zips = [z for z in zips if z.name != "best_model.zip"] or zips
             if not zips:
@@ -264,8 +273,8 @@ def load(path_or_name, env_id: str | None = None) -> AgentPolicy:
     """Load a trained agent: a run or policy directory, a ``.zip``, or a shipped policy's name.
 
     Args:
-        path_or_name: a directory with ``model.zip`` (+ ``vecnormalize.pkl``, ``train.json``), a
-            model ``.zip``, an rl-zoo3 run folder, or the name of a shipped policy
+        path_or_name: a directory with ``policy.pt`` or ``model.zip`` (+ ``vecnormalize.pkl``,
+            ``train.json``), a model ``.zip`` or ``policy.pt``, an rl-zoo3 run folder, or the name of a shipped policy
             (``"DropTest_ppo"``, or ``"ppo"`` with ``env_id``).
         env_id: the environment id, when the metadata does not say (or to pick a shipped policy).
 
@@ -277,7 +286,13 @@ def load(path_or_name, env_id: str | None = None) -> AgentPolicy:
     env = meta.get("env_id") or env_id
     if env is None:
         raise ValueError(f"{model_path}: no train.json saying the environment; pass env_id")
-    if algo is None:  # try each: SB3 refuses a zip of another algorithm's policy class
+    if model_path.suffix == ".pt":  # an exported policy: the acting part alone
+        from agents.export import load_policy
+
+        model = load_policy(model_path)
+        if algo is None:
+            raise ValueError(f"{model_path}: no train.json saying the algorithm")
+    elif algo is None:  # try each: SB3 refuses a zip of another algorithm's policy class
         for candidate in ALGOS:
             try:
                 model = algo_class(candidate).load(model_path, device="cpu")
@@ -300,10 +315,10 @@ def load(path_or_name, env_id: str | None = None) -> AgentPolicy:
 
 
 def shipped_policies() -> list[Path]:
-    """The policy directories shipped in ``agents/policies/`` (each with a ``model.zip``)."""
+    """The policy directories shipped in ``agents/policies/`` (each with a ``policy.pt`` or ``model.zip``)."""
     if not POLICY_DIR.is_dir():
         return []
-    return sorted(p for p in POLICY_DIR.iterdir() if (p / "model.zip").exists())
+    return sorted(p for p in POLICY_DIR.iterdir() if p.is_dir() and _model_file(p) is not None)
 
 
 # The benchmark --------------------------------------------------------------------------------------------

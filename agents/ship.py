@@ -3,8 +3,9 @@
 Runs the benchmark's full suites (:func:`baselines.benchmark.run`) with the classical controllers the
 targets compare with and the run's policy, checks :func:`agents.evaluate.agent_targets` (DropTest: all;
 Retraction: the suites of ``--suites``, default ``nominal``), prints the table and, if every target
-holds (or with ``--force``), copies ``model.zip``, ``vecnormalize.pkl`` and ``train.json`` into the
-policy directory, with the benchmark figures of every suite (``"benchmark"``) and the target results
+holds (or with ``--force``), writes the policy's acting part (``policy.pt``, :mod:`agents.export`: the actor
+without the critics and optimizer state of ``model.zip``) and copies ``vecnormalize.pkl`` and ``train.json`` into
+the policy directory, with the benchmark figures of every suite (``"benchmark"``) and the target results
 (``"targets"``) added to ``train.json``; for a ``best/`` directory the run's wall time comes from the
 run's own ``train.json``.  ``tests/test_agents_shipped.py`` re-checks shipped policies.
 
@@ -20,6 +21,7 @@ from pathlib import Path
 
 import agents
 from agents.evaluate import agent_targets
+from agents.export import POLICY_FILE, export_policy
 
 #: The classical controllers each environment's targets compare with.
 COMPARE = {"DropTest": ["passive", "force_tracking", "skyhook", "lqr"], "Retraction": ["pid", "lqr"]}
@@ -53,14 +55,17 @@ def check(source, suites=None, quick=False, out="results/ship", progress=False) 
 
 
 def ship(source, result: dict, dest=None) -> Path:
-    """Copy the run's files into ``dest`` (default ``agents/policies/<Env>_<algo>``) with the figures recorded."""
+    """Write the run's policy into ``dest`` (default ``agents/policies/<Env>_<algo>``) with the figures recorded."""
     source = Path(source)
     policy = result["policy"]
     dest = Path(dest) if dest else agents.POLICY_DIR / f"{policy.env_name}_{policy.algo}"
     dest.mkdir(parents=True, exist_ok=True)
-    for name in ("model.zip", "vecnormalize.pkl"):
-        if (source / name).exists():
-            shutil.copy(source / name, dest / name)
+    if (source / POLICY_FILE).exists():
+        shutil.copy(source / POLICY_FILE, dest / POLICY_FILE)
+    else:
+        export_policy(policy.model, dest / POLICY_FILE)
+    if (source / "vecnormalize.pkl").exists():
+        shutil.copy(source / "vecnormalize.pkl", dest / "vecnormalize.pkl")
     meta = json.loads((source / "train.json").read_text())
     run = source.parent / "train.json"
     if source.name == "best" and run.exists():  # the run's wall time, speed and command

@@ -111,6 +111,7 @@ def test_off_policy_training_smoke(algo, tmp_path):
     assert policy.algo == algo
     action, _ = policy.predict(_raw_observations())
     assert action.shape == (4, 1) and np.all(np.abs(action) <= 1)
+    _assert_exported_policy_acts_as_the_model(tmp_path, tmp_path / "shipped")
 
 
 def test_training_is_reproducible_with_a_seed(tmp_path):
@@ -151,6 +152,45 @@ def test_loaded_policy_matches_sb3_with_its_normalization(ppo_run):
     venv.close()
     # The best model loads from its own directory, by the same code.
     assert agents.load(out / "best").predict(raw)[0].shape == (4, 1)
+
+
+def _assert_exported_policy_acts_as_the_model(run: Path, dest: Path):
+    """``policy.pt`` (agents.export) in a policy directory: smaller than ``model.zip``, the same actions."""
+    import shutil
+
+    from agents.export import POLICY_FILE, TRAINING_ONLY, export_policy
+
+    full = agents.load(run)
+    dest.mkdir()
+    export_policy(full.model, dest / POLICY_FILE)
+    for name in ("vecnormalize.pkl", "train.json"):
+        shutil.copy(run / name, dest / name)
+    small = agents.load(dest)
+    assert small.algo == full.algo and small.env_id == full.env_id
+    saved = torch.load(dest / POLICY_FILE, weights_only=False)["state"]
+    assert saved and not any(k.startswith(TRAINING_ONLY) for k in saved)
+    if full.algo != "ppo":  # the critics stay behind
+        assert (dest / POLICY_FILE).stat().st_size < 0.5 * (run / "model.zip").stat().st_size
+    raw = _raw_observations()
+    np.testing.assert_array_equal(small.predict(raw)[0], full.predict(raw)[0])
+    assert agents.load(dest / POLICY_FILE).algo == full.algo  # the file alone, train.json beside it
+
+
+def test_exported_ppo_policy_acts_as_the_model(ppo_run, tmp_path):
+    _assert_exported_policy_acts_as_the_model(ppo_run[0], tmp_path / "shipped")
+
+
+def test_export_refuses_foreign_classes(tmp_path):
+    from agents.export import export_policy, load_policy
+
+    class NotSB3:
+        policy = torch.nn.Linear(2, 1)
+
+    with pytest.raises(TypeError, match="not a Stable-Baselines3 policy"):
+        export_policy(NotSB3(), tmp_path / "policy.pt")
+    torch.save({"class": "os:system", "data": {}, "state": {}}, tmp_path / "policy.pt")
+    with pytest.raises(ValueError, match="not a Stable-Baselines3 policy class"):
+        load_policy(tmp_path / "policy.pt")
 
 
 def test_registered_agent_is_a_benchmark_controller(ppo_run):
