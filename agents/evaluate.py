@@ -102,7 +102,7 @@ def evaluate(
     as :func:`agents.register_agents` takes them (``None``: the shipped policies).
     """
     from baselines import benchmark
-    from baselines.controller import CONTROLLERS
+    from baselines.controller import AGENT_PREFIX, CONTROLLERS
 
     sources = list(agent_sources) if agent_sources is not None else None
     if sources is not None and not sources:
@@ -130,7 +130,8 @@ def evaluate(
         classical = list(CONTROLLERS.get(env, {})) if baselines is None else [b for b in baselines if b]
         target = out / env if len(wanted) > 1 else out
         report = benchmark.run([env], classical + names, quick=quick, out=target, plots=plots, progress=progress)
-        report["agent_targets"] = agent_targets(env, report["rows"], names)
+        # benchmark.run checks the agents' targets too (agent_targets); they are the ones naming an agent.
+        report["agent_targets"] = [t[1:] for t in report["targets"] if t[1].startswith(AGENT_PREFIX)]
         (target / "agent_targets.json").write_text(
             json.dumps([{"target": t, "holds": ok, "detail": d} for t, ok, d in report["agent_targets"]], indent=2)
             + "\n"
@@ -170,10 +171,9 @@ def main(argv=None) -> int:
     for env, report in reports.items():
         print(f"\n{env}")
         print(benchmark._format(report["rows"], markdown=False))
-        checks = [("baselines", t[1:]) for t in report["targets"]] + [("agents", t) for t in report["agent_targets"]]
-        if checks:
+        if report["targets"]:
             print("\nTargets")
-            for _, (what, ok, detail) in checks:
+            for _, what, ok, detail in report["targets"]:
                 print(f"  [{'PASS' if ok else 'FAIL'}] {what}\n         {detail}")
         print(f"\nwrote {', '.join(str(f) for f in report['files'])}")
     return 0

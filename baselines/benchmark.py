@@ -26,7 +26,7 @@ import numpy as np
 from baselines import actuator as _actuator_controllers  # noqa: F401  (registers the Actuator controllers)
 from baselines import drop_test as _drop_controllers  # noqa: F401  (registers the DropTest controllers)
 from baselines import retraction as _retraction_controllers  # noqa: F401  (registers the Retraction controllers)
-from baselines.controller import controller_names, make_controller, rollout
+from baselines.controller import AGENT_PREFIX, controller_names, make_controller, rollout
 from gear_env import presets
 
 
@@ -654,6 +654,7 @@ def run(envs=None, controllers=None, quick=False, out="results", plots=True, pro
     for bench in selected:
         if bench.targets:
             targets += [(bench.name, *t) for t in bench.targets(rows)]
+        targets += [(bench.name, *t) for t in _agent_targets(bench.name, rows)]
     files = _write(out, rows, targets, quick)
     if plots:
         for bench in selected:
@@ -661,6 +662,18 @@ def run(envs=None, controllers=None, quick=False, out="results", plots=True, pro
                 files += bench.plots(out, results)
     wall = time.perf_counter() - start
     return {"rows": rows, "targets": targets, "wall_time": wall, "files": files, "results": results}
+
+
+def _agent_targets(env: str, rows: list[dict]) -> list[tuple[str, bool, str]]:
+    """The RL issue's targets (:func:`agents.evaluate.agent_targets`) for the ``agent:`` controllers ranked."""
+    names = list(
+        dict.fromkeys(r["controller"] for r in rows if r["env"] == env and r["controller"].startswith(AGENT_PREFIX))
+    )
+    if not names:
+        return []
+    from agents.evaluate import agent_targets  # only reached with agents ranked, i.e. with the RL extra
+
+    return agent_targets(env, [r for r in rows if r["env"] == env], names)
 
 
 def _write(out: Path, rows, targets, quick):
@@ -690,13 +703,16 @@ def _write(out: Path, rows, targets, quick):
     return files
 
 
-def _register_shipped_agents() -> None:
-    """Rank the trained agents shipped in ``agents/policies/`` too, when the RL extra is installed."""
-    try:
-        import agents
-    except ImportError:
-        return
-    agents.register_agents()
+def _register_shipped_agents() -> list[str]:
+    """Rank the trained agents shipped in ``agents/policies/`` too, when the RL extra (SB3, torch) is installed;
+    returns their controller names."""
+    import importlib.util
+
+    if not all(importlib.util.find_spec(m) for m in ("agents", "stable_baselines3", "torch")):
+        return []
+    import agents
+
+    return agents.register_agents()
 
 
 def main(argv=None) -> int:

@@ -27,12 +27,23 @@ def one_torch_thread():
     torch.set_num_threads(threads)
 
 
-@pytest.fixture
-def restore_agent_registry():
-    """Agents registered by a test must not leak into other modules' benchmark runs."""
+def _kept_agent_registry():
     from baselines.controller import AGENT_LOADERS
 
     before = dict(AGENT_LOADERS)
     yield
     AGENT_LOADERS.clear()
     AGENT_LOADERS.update(before)
+
+
+@pytest.fixture
+def restore_agent_registry():
+    """Agents registered by a test (the benchmark's ``main`` registers the shipped ones) must not leak into other
+    modules' benchmark runs."""
+    yield from _kept_agent_registry()
+
+
+@pytest.fixture(scope="module")
+def restore_agent_registry_module():
+    """:func:`restore_agent_registry` for module-scoped fixtures."""
+    yield from _kept_agent_registry()

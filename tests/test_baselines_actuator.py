@@ -80,6 +80,7 @@ def test_compressible_lqr_tracks_the_paper_stroke():
     assert rms("lqr", "compressible", "step") < rms("lqr_simple_design", "compressible", "step") / 2.0
 
 
+@pytest.mark.usefixtures("restore_agent_registry")
 def test_benchmark_quick_writes_the_schema(tmp_path):
     assert benchmark.main(["--quick", "--env", "Actuator", "--out", str(tmp_path), "--no-plots"]) == 0
     rows = json.loads((tmp_path / "results.json").read_text())

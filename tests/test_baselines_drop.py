@@ -19,7 +19,7 @@ RANGES = benchmark.MONTE_CARLO_RANGES
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory):
+def report(tmp_path_factory, restore_agent_registry_module):
     """``main(["--quick", "--out", tmp])`` once for the module; its rows by (suite, controller)."""
     out = tmp_path_factory.mktemp("bench")
     assert benchmark.main(["--quick", "--env", "DropTest", "--out", str(out)]) == 0

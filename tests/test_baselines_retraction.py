@@ -10,7 +10,7 @@ pytest.importorskip("tqdm")
 
 from baselines import benchmark  # noqa: E402
 from baselines import retraction as rx  # noqa: E402
-from baselines.controller import CONTROLLERS, make_controller, rollout  # noqa: E402
+from baselines.controller import CONTROLLERS, controller_names, make_controller, rollout  # noqa: E402
 from gear_env import presets  # noqa: E402
 from gear_env.envs.retraction import RetractionVectorEnv  # noqa: E402
 
@@ -79,13 +79,19 @@ def test_target_stows_in_time_within_supply(nominal, name):
     assert np.isfinite(m["force_rms_error"])
 
 
+@pytest.mark.usefixtures("restore_agent_registry")
 def test_benchmark_quick_writes_the_schema(tmp_path):
+    shipped = set(benchmark._register_shipped_agents()) & set(controller_names("Retraction"))
     assert benchmark.main(["--quick", "--env", "Retraction", "--out", str(tmp_path), "--no-plots"]) == 0
     rows = json.loads((tmp_path / "results.json").read_text())
     keys = {"env", "suite", "controller", "force_rms_error", "peak_actuator_force", "uplock_rate",
             "mean_retraction_time", "peak_pressure_ratio"}  # fmt: skip
     assert {r["suite"] for r in rows} == {"nominal", "nose_high", "high_airspeed", "monte_carlo"}
-    assert {r["controller"] for r in rows} == set(CONTROLLERS["Retraction"])
+    # The classical controllers, and the shipped Retraction policies (with the RL extra) with their targets.
+    assert {r["controller"] for r in rows} == set(CONTROLLERS["Retraction"]) | shipped
+    report = (tmp_path / "results.md").read_text()
+    for name in shipped:
+        assert f"Retraction: {name} (nominal): lower force-path RMS error than PID" in report
     for row in rows:
         assert keys <= set(row) and row["env"] == "Retraction"
         assert row["force_rms_error"] > 0 and 0.0 <= row["uplock_rate"] <= 1.0
