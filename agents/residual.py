@@ -31,6 +31,7 @@ import numpy as np
 from baselines.controller import Controller, make_controller
 
 __all__ = [
+    "BaseTwin",
     "ResidualController",
     "ResidualVecEnv",
     "make_base",
@@ -61,7 +62,10 @@ def residual_spec(
     stroke over the maximum stroke); ``{"action_weight": w}`` subtracts ``w·mean(correction²)`` every
     step (a pull toward the base controller); ``{"time_limit": t, "time_weight": w}`` subtracts ``w``
     every step whose observation ``obs[time_column]`` (default 9: Retraction's time over its nominal
-    time) exceeds ``t`` (so that a slower retraction is not rewarded).
+    time) exceeds ``t`` (so that a slower retraction is not rewarded); ``{"base_difference": w}`` subtracts ``w ×``
+    the reward the base controller alone earns on the same step of the same scenario (:class:`BaseTwin`), so that
+    the return measures what the correction changes (the optimum is the same: the base's rewards do not depend on
+    the agent's actions).
 
     ``gate`` (``{"start": a, "end": b}``, used when acting too) scales the correction by
     ``clip((b − obs[0]) / (b − a), 0, 1)``: 1 up to the stroke fraction ``a``, 0 from ``b`` on, so that
@@ -90,7 +94,15 @@ def residual_spec(
 
 
 #: The training-only reward shaping terms of :class:`ResidualVecEnv` (see :func:`residual_spec`).
-SHAPING_KEYS = ("stroke_limit", "stroke_weight", "action_weight", "time_limit", "time_weight", "time_column")
+SHAPING_KEYS = (
+    "stroke_limit",
+    "stroke_weight",
+    "action_weight",
+    "time_limit",
+    "time_weight",
+    "time_column",
+    "base_difference",
+)
 
 
 def stroke_gate(obs, gate: dict | None) -> np.ndarray | None:
@@ -209,6 +221,51 @@ class ResidualController(Controller):
         return residual_action(base_action, correction, self.scale, stroke_gate(obs, self.gate))
 
 
+class BaseTwin:
+    """The base controller alone on the scenarios of another vector env's members, stepped in lockstep with it.
+
+    Training-only (``shaping={"base_difference": w}``): a second simulator core whose member ``i`` is started
+    on the episode the agent's member ``i`` starts (the core's ``configs[i]``, the drawn scenario itself, so no
+    random stream has to stay aligned), driven by its own copy of the base controller, and stopped when it
+    terminates.  :meth:`step` returns its members' rewards of the step (0 once stopped).
+
+    Args:
+        core: a fresh simulator core of the same environment and size (``vector_env.core``), not stepped by
+            anyone else.
+        base: a base controller of its own (not the one acting in the agent's env: it is stateful).
+    """
+
+    def __init__(self, core, base: Controller):
+        self.core = core
+        self.base = base
+        self.alive = np.zeros(core.num_members, dtype=bool)
+        self._obs = None
+
+    def restart(self, mask: np.ndarray, episodes) -> None:
+        """Start the masked members on ``episodes`` (the agent's members' new episodes, in order)."""
+        mask = np.asarray(mask, dtype=bool)
+        self.core.reset_members(mask, list(episodes))
+        if mask.all():
+            self.base.reset(self.core.num_members)
+        else:
+            self.base.reset_envs(mask)
+        self.alive |= mask
+        self._obs = self.core.obs.copy()
+
+    def step(self) -> np.ndarray:
+        """Advance the living members one step under the base's actions; their rewards (0 for the others)."""
+        base_action = np.asarray(self.base.act(self._obs), dtype=np.float64)
+        # Through residual_action with no correction: the rounding of the agent's executed actions.
+        actions = residual_action(base_action, np.zeros_like(base_action), 1.0).astype(np.float64).reshape(-1)
+        alive = self.alive.copy()
+        self.core.set_command(actions, alive)
+        self.core.step(alive)
+        rewards = np.where(alive, self.core.reward, 0.0).astype(np.float32)  # rounded as SB3VecEnv's rewards
+        self.alive &= ~self.core.terminated
+        self._obs = self.core.obs.copy()
+        return rewards
+
+
 def _vec_env_wrapper():
     from stable_baselines3.common.vec_env import VecEnvWrapper
 
@@ -221,17 +278,29 @@ class ResidualVecEnv(_vec_env_wrapper()):
     Must wrap the raw-observation env (:class:`agents.vec_env.SB3VecEnv`), below any
     ``VecNormalize``.  The base acts once on every observation, when it is returned (so that its
     action can be observed with ``features``); ``infos[i]["base_action"]`` is the base's action of
-    the step.  With ``features``, terminal observations get theirs from a copy of the base.
+    the step.  With ``features``, terminal observations get theirs from a copy of the base.  With
+    ``shaping["base_difference"]`` it needs ``twin``, a :class:`BaseTwin` on a core of its own; the agent's
+    core is ``venv.env.core`` (:class:`agents.vec_env.SB3VecEnv` on a gear_env vector env).
     """
 
     def __init__(
-        self, venv, base: Controller, scale: float, features: bool = False, shaping: dict | None = None, gate=None
+        self,
+        venv,
+        base: Controller,
+        scale: float,
+        features: bool = False,
+        shaping: dict | None = None,
+        gate=None,
+        twin: BaseTwin | None = None,
     ):
         self.base = base
+        self.twin = twin
         self.gate = dict(gate) if gate else None
         self.scale = float(scale)
         self.features = bool(features)
         self.shaping = dict(shaping or {})
+        if self.shaping.get("base_difference") and twin is None:
+            raise ValueError("shaping 'base_difference' needs a BaseTwin (twin=...)")
         space = venv.observation_space
         if self.features:
             from gymnasium import spaces
@@ -252,9 +321,14 @@ class ResidualVecEnv(_vec_env_wrapper()):
             return obs, action
         return np.concatenate([obs, base_features(base, action)], axis=1), action
 
+    def _episodes(self, index):
+        return [self.venv.env.core.configs[i] for i in index]
+
     def reset(self):
         obs = np.asarray(self.venv.reset())
         self.base.reset(self.num_envs)
+        if self.twin is not None:
+            self.twin.restart(np.ones(self.num_envs, dtype=bool), self._episodes(range(self.num_envs)))
         self._raw_obs = obs
         out, self._base_action = self._observe(obs)
         return out
@@ -264,6 +338,7 @@ class ResidualVecEnv(_vec_env_wrapper()):
         self._correction = np.clip(np.asarray(actions, dtype=np.float64).reshape(self._base_action.shape), -1, 1)
         gate = stroke_gate(self._raw_obs, self.gate)
         self.venv.step_async(residual_action(self._base_action, actions, self.scale, gate))
+        self._twin_rewards = self.twin.step() if self.twin is not None else None
 
     def step_wait(self):
         obs, rewards, dones, infos = self.venv.step_wait()
@@ -284,6 +359,8 @@ class ResidualVecEnv(_vec_env_wrapper()):
             if "time_limit" in self.shaping:
                 late = final[:, int(self.shaping.get("time_column", 9))] > self.shaping["time_limit"]
                 penalty = penalty + self.shaping.get("time_weight", 0.0) * late
+            if self._twin_rewards is not None:
+                penalty = penalty + self.shaping.get("base_difference", 0.0) * self._twin_rewards
             rewards = (rewards - penalty).astype(np.float32)
         if dones.any():
             if self.features:
@@ -291,6 +368,8 @@ class ResidualVecEnv(_vec_env_wrapper()):
                 for i in np.flatnonzero(dones):
                     infos[i]["terminal_observation"] = terminal[i]
             self.base.reset_envs(dones)
+            if self.twin is not None:  # SAME_STEP: the agent's members already hold their next episodes
+                self.twin.restart(dones, self._episodes(np.flatnonzero(dones)))
         self._raw_obs = obs
         out, self._base_action = self._observe(obs)
         return out, rewards, dones, infos

@@ -215,10 +215,17 @@ def make_vec_env(
     if residual:
         from agents.residual import ResidualVecEnv, make_base
 
-        base = make_base(env_name(env_id), residual, vec.config, **_calibration(env_id, env_kwargs, vec.config))
+        calibration = _calibration(env_id, env_kwargs, vec.config)
+        base = make_base(env_name(env_id), residual, vec.config, **calibration)
         features, shaping = bool(residual.get("features")), residual.get("shaping")
+        twin = None
+        if (shaping or {}).get("base_difference"):  # the base alone on the same scenarios, for the difference reward
+            from agents.residual import BaseTwin
+
+            twin_env = gym.make_vec(env_id, num_envs=n_envs, autoreset_mode=AutoresetMode.DISABLED, **kwargs)
+            twin = BaseTwin(twin_env.core, make_base(env_name(env_id), residual, vec.config, **calibration))
         gate = residual.get("gate")
-        venv = ResidualVecEnv(venv, base, residual["scale"], features=features, shaping=shaping, gate=gate)
+        venv = ResidualVecEnv(venv, base, residual["scale"], features=features, shaping=shaping, gate=gate, twin=twin)
     return VecMonitor(venv)
 
 

@@ -244,3 +244,42 @@ def test_action_and_time_shaping_terms():
         np.testing.assert_allclose(r0 - r1, expected, rtol=1e-5, atol=1e-6)
         late += int((final[:, 9] > 0.2).sum())
     assert late > 0
+
+
+def test_base_difference_reward_is_zero_for_a_zero_correction_across_autoresets():
+    """The twin runs the base on the agent's own scenarios: with no correction the two earn the same rewards."""
+    kwargs = dict(FAST_KWARGS, max_episode_steps=1200)
+    spec = residual_spec("force_tracking", 0.3, shaping={"base_difference": 1.0})
+    env = agent_train.make_vec_env(DROP, 3, kwargs, residual=spec)
+    env.seed(7)
+    env.reset()
+    settled = truncated = 0
+    for _ in range(2500):
+        _, rewards, dones, infos = env.step(np.zeros((3, 1), dtype=np.float32))
+        np.testing.assert_array_equal(rewards, 0.0)
+        for i in np.flatnonzero(dones):
+            truncated += infos[i]["TimeLimit.truncated"]
+            settled += not infos[i]["TimeLimit.truncated"]
+    assert settled > 0 and truncated > 0  # both kinds of episode end restart the twin
+
+
+def test_base_difference_reward_subtracts_the_base_alone_on_the_same_scenario():
+    kwargs = dict(FAST_KWARGS, max_episode_steps=120)  # every episode truncated: the two plain envs stay aligned
+    plain = agent_train.make_vec_env(DROP, 3, kwargs, residual=residual_spec("force_tracking", 0.3))
+    base_only = agent_train.make_vec_env(DROP, 3, kwargs, residual=residual_spec("force_tracking", 0.3))
+    shaping = {"base_difference": 0.75}
+    shaped = agent_train.make_vec_env(DROP, 3, kwargs, residual=residual_spec("force_tracking", 0.3, shaping=shaping))
+    for env in (plain, base_only, shaped):
+        env.seed(2)
+        env.reset()
+    gained = 0.0
+    for _ in range(400):
+        action = np.full((3, 1), -0.6, dtype=np.float32)  # a smaller orifice: a different peak
+        _, r_plain, _, _ = plain.step(action)
+        _, r_base, _, _ = base_only.step(np.zeros((3, 1), dtype=np.float32))
+        _, r_shaped, _, _ = shaped.step(action)
+        np.testing.assert_allclose(r_shaped, r_plain - 0.75 * r_base, rtol=1e-6, atol=1e-7)
+        gained += np.abs(r_plain - r_base).sum()
+    assert gained > 0.1
+    with pytest.raises(ValueError, match="BaseTwin"):
+        ResidualVecEnv(plain.venv.venv, make_base("DropTest", SPEC, plain.venv.venv.env.config), 0.3, shaping=shaping)
