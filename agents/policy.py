@@ -289,9 +289,9 @@ def load(path_or_name, env_id: str | None = None) -> AgentPolicy:
     if model_path.suffix == ".pt":  # an exported policy: the acting part alone
         from agents.export import load_policy
 
-        model = load_policy(model_path)
         if algo is None:
             raise ValueError(f"{model_path}: no train.json saying the algorithm")
+        model = load_policy(model_path)
     elif algo is None:  # try each: SB3 refuses a zip of another algorithm's policy class
         for candidate in ALGOS:
             try:

@@ -174,6 +174,11 @@ def _assert_exported_policy_acts_as_the_model(run: Path, dest: Path):
     raw = _raw_observations()
     np.testing.assert_array_equal(small.predict(raw)[0], full.predict(raw)[0])
     assert agents.load(dest / POLICY_FILE).algo == full.algo  # the file alone, train.json beside it
+    alone = dest / "bare" / "policy"  # no train.json here nor in its parent
+    alone.mkdir(parents=True)
+    shutil.copy(dest / POLICY_FILE, alone / POLICY_FILE)
+    with pytest.raises(ValueError, match="no train.json"):
+        agents.load(alone, env_id=full.env_id)
 
 
 def test_exported_ppo_policy_acts_as_the_model(ppo_run, tmp_path):
