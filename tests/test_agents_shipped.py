@@ -34,7 +34,9 @@ def test_shipped_policies_are_small_and_documented():
         meta = json.loads((path / "train.json").read_text())
         assert meta["residual"]["base"] and 0 < meta["residual"]["scale"] <= 1
         assert meta["wall_time_s"] < 20 * 60, f"{name}: trained in {meta['wall_time_s']:.0f} s"
-        assert meta["seed"] == 0 and meta["command"].startswith("python -m agents.train")
+        # The README's reproduction recipe: the recorded command, with the recorded seed and steps.
+        assert meta["command"].startswith("python -m agents.train") and f"--seed {meta['seed']} " in meta["command"]
+        assert f"--timesteps {meta.get('run_num_timesteps') or meta['num_timesteps']} " in meta["command"]
 
 
 @pytest.mark.parametrize("name", sorted(SHIPPED))

@@ -1,7 +1,7 @@
 # Residual TD3 (agents.residual): as residual_sac.yml, with TD3's deterministic actor (zeroed last layer) and
 # OU (DropTest) / Gaussian (Retraction) action noise.  The Retraction entry trained the shipped policy
-# agents/policies/Retraction_td3 (README "Agents": --seed 0 --timesteps 200000 --eval-freq 12500, best at 50,048
-# steps); the DropTest entry does not meet its targets.
+# agents/policies/Retraction_td3 (README "Agents": --seed 2 --timesteps 200000 --eval-freq 12500, the final model);
+# the DropTest entry does not meet its targets.
 #   python -m agents.train --env gear_env/DropTest-v0 --algo td3 --conf-file agents/hyperparams/residual_td3.yml
 
 # Drop test: the default force_tracking base (margin 0.05), with the correction gated off by the stroke
