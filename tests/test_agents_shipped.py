@@ -4,9 +4,9 @@ Targets (issue 5), checked with the benchmark's own functions (:func:`baselines.
 :func:`agents.evaluate.agent_targets`): DropTest nominal at least 15 % below the best fixed orifice
 without bottoming; Monte-Carlo mean at least 20 % below it, no more bottoming, below the best
 semi-active controller (the quick 64-drop suite here; the full 1,000-drop figures are in README.md and
-in each policy's ``train.json``, written by ``python -m agents.ship``); Retraction nominal force-path
-RMS error below the PID's with a peak actuator force no higher.  The nominal figures must also match
-the ones recorded at shipping.  Skipped while nothing is shipped.
+in each policy's ``train.json``, written by ``python -m agents.ship``); Retraction force-path RMS error
+below the PID's with a peak actuator force no higher, on every suite (the quick Monte-Carlo one here).
+The nominal figures must also match the ones recorded at shipping.  Skipped while nothing is shipped.
 """
 
 import json
@@ -19,6 +19,7 @@ torch = pytest.importorskip("torch")
 
 import agents  # noqa: E402
 from agents.ship import check  # noqa: E402
+from baselines.benchmark import ENVS  # noqa: E402
 
 SHIPPED = {p.name: p for p in agents.shipped_policies()}
 
@@ -41,7 +42,8 @@ def test_shipped_policies_are_small_and_documented():
 
 @pytest.mark.parametrize("name", sorted(SHIPPED))
 def test_shipped_policy_meets_its_targets(name, tmp_path):
-    result = check(name, quick=True, out=tmp_path)  # the benchmark's run + agents.evaluate.agent_targets
+    every_suite = [suite.name for suite in ENVS["Retraction"].suites]  # DropTest's targets span its suites anyway
+    result = check(name, suites=every_suite, quick=True, out=tmp_path)  # benchmark.run + agents.evaluate's targets
     assert result["targets"], result["rows"]
     failed = [f"{what}: {detail}" for what, ok, detail in result["targets"] if not ok]
     assert not failed, failed
