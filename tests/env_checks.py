@@ -150,7 +150,8 @@ def check_vector_equals_singles(env_class, vector_class, info_keys, mode, scenar
 
 
 def check_disabled_mode(vector_class):
-    """``DISABLED`` autoreset asks for ``reset_mask`` before stepping an ended sub-environment."""
+    """``DISABLED`` autoreset asks for ``reset_mask`` before stepping an ended sub-environment; returns the vector
+    env with member 0 reset and member 1 still ended."""
     vector = vector_class(2, max_episode_steps=3, autoreset_mode=AutoresetMode.DISABLED)
     vector.reset(seed=0)
     for _ in range(3):
@@ -160,6 +161,7 @@ def check_disabled_mode(vector_class):
         vector.step(np.zeros((2, 1)))
     _, info = vector.reset(options={"reset_mask": np.array([True, False])})
     assert info["_time"].tolist() == [True, False]
+    return vector
 
 
 def check_frames(env_class, vector_class, action, steps, shape):

@@ -7,7 +7,13 @@ from dataclasses import replace
 import gymnasium as gym
 import numpy as np
 import pytest
-from env_checks import check_non_finite_action, check_pickle, check_seeded_runs, check_vector_equals_singles
+from env_checks import (
+    check_disabled_mode,
+    check_non_finite_action,
+    check_pickle,
+    check_seeded_runs,
+    check_vector_equals_singles,
+)
 from gymnasium.utils.env_checker import check_env
 from gymnasium.vector import AutoresetMode
 from hypothesis import given, settings
@@ -233,15 +239,7 @@ def test_vector_env_same_seed_as_singles_over_full_episode():
 
 
 def test_vector_disabled_mode_requires_reset_mask():
-    vector = DropTestVectorEnv(2, max_episode_steps=3, autoreset_mode=AutoresetMode.DISABLED)
-    vector.reset(seed=0)
-    for _ in range(3):
-        *_, truncated, _ = vector.step(np.zeros((2, 1)))
-    assert truncated.all()
-    with pytest.raises(RuntimeError, match="reset_mask"):
-        vector.step(np.zeros((2, 1)))
-    _, info = vector.reset(options={"reset_mask": np.array([True, False])})
-    assert info["_time"].tolist() == [True, False]
+    vector = check_disabled_mode(DropTestVectorEnv)
     vector.reset(options={"reset_mask": np.array([False, True])})
     vector.step(np.zeros((2, 1)))
 
