@@ -1,20 +1,21 @@
 """The drop-test environments: Gymnasium and SB3 conformance, exactness against the simulator, vector semantics."""
 
 import math
-import warnings
 from dataclasses import replace
 
 import gymnasium as gym
 import numpy as np
 import pytest
 from env_checks import (
+    check_checkers,
+    check_clipping,
     check_disabled_mode,
+    check_frames,
     check_non_finite_action,
     check_pickle,
     check_seeded_runs,
     check_vector_equals_singles,
 )
-from gymnasium.utils.env_checker import check_env
 from gymnasium.vector import AutoresetMode
 from hypothesis import given, settings
 from hypothesis import strategies as hs
@@ -55,21 +56,8 @@ def run_episode(env, action, seed=0, options=None):
 
 
 @pytest.mark.parametrize("scenario", SCENARIOS)
-def test_gymnasium_checker(scenario):
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")  # any checker warning fails the test
-        # Through make, so that the checker has a spec and also tries every declared render mode.
-        check_env(gym.make("gear_env/DropTest-v0", **scenario).unwrapped)
-        check_env(gym.make("gear_env/DropTest-v0", render_mode="rgb_array", **scenario).unwrapped)
-
-
-@pytest.mark.parametrize("scenario", SCENARIOS)
-def test_sb3_checker(scenario):
-    from stable_baselines3.common.env_checker import check_env as sb3_check_env
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        sb3_check_env(DropTestEnv(**scenario), warn=True)
+def test_gymnasium_and_sb3_checkers(scenario):
+    check_checkers("gear_env/DropTest-v0", DropTestEnv, scenario)
 
 
 def test_registered_make_and_make_vec():
@@ -99,17 +87,8 @@ def test_non_finite_action_raises_and_changes_nothing(bad):
 
 
 def test_out_of_range_actions_are_clipped():
-    results = {}
-    for a in (1.0, 7.5, -1.0, -3.0):
-        env = DropTestEnv()
-        env.reset(seed=0)
-        for _ in range(40):
-            obs, reward, *_ = env.step(np.array([a]))
-        results[a] = (obs, reward, env.core.state.copy())
-    for x, y in ((7.5, 1.0), (-3.0, -1.0)):
-        np.testing.assert_array_equal(results[x][2], results[y][2])
-        assert results[x][1] == results[y][1]
-    assert results[1.0][0][5] > results[-1.0][0][5]
+    results = check_clipping(DropTestEnv)
+    assert results[1.0][0][5] > results[-1.0][0][5]  # the valve's area follows the action
 
 
 @pytest.mark.parametrize(
@@ -280,18 +259,4 @@ def test_random_configs_and_actions_stay_finite_and_in_space(
 
 
 def test_rgb_array_frames():
-    env = DropTestEnv(render_mode="rgb_array")
-    env.reset(seed=0)
-    first = env.render()
-    assert first.shape == (400, 300, 3) and first.dtype == np.uint8
-    for _ in range(80):
-        env.step(np.array([-1.0]))
-    later = env.render()
-    assert later.shape == first.shape
-    assert np.count_nonzero(np.any(later != first, axis=-1)) > 100
-    with pytest.warns(UserWarning, match="render_mode"):
-        assert DropTestEnv().render() is None
-    vector = DropTestVectorEnv(2, render_mode="rgb_array")
-    vector.reset(seed=0)
-    frames = vector.render()
-    assert len(frames) == 2 and frames[0].shape == (400, 300, 3)
+    check_frames(DropTestEnv, DropTestVectorEnv, -1.0, 80, (400, 300, 3))
