@@ -4,6 +4,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from physics_checks import check_batch_equals_rows
 from scipy.integrate import solve_ivp
 
 from gear_env import presets, units
@@ -177,14 +178,7 @@ def test_derivatives_batch_equals_rows(rng):
     params = np.stack([ac.pack_actuator(ActuatorParams(model=m)) for m in models])
     state = np.column_stack([rng.normal(0, 0.05, 3), rng.normal(0, 0.05, 3), rng.normal(0, 1e5, 3)])
     command = rng.uniform(-1, 1, (3, 1))
-    batch = np.empty_like(state)
-    ac.actuator_derivatives(state, params, command, batch)
-    rates = ac.actuator_stiffness_rate(state, params, command)
-    for i in range(3):
-        row = np.empty(3)
-        ac.actuator_derivatives(state[i], params[i], command[i], row)
-        np.testing.assert_allclose(batch[i], row, rtol=1e-14)
-        assert rates[i] == pytest.approx(ac.actuator_stiffness_rate(state[i], params[i], command[i]), rel=1e-14)
+    batch, rates = check_batch_equals_rows(ac.actuator_derivatives, ac.actuator_stiffness_rate, state, params, command)
     # Compressible: the equations of MODEL.md section 5 by hand.
     a = ActuatorParams()
     y, v, p = state[1]

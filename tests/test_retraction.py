@@ -4,6 +4,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from physics_checks import check_batch_equals_rows
 from scipy.integrate import solve_ivp
 
 from gear_env import presets, units
@@ -155,14 +156,7 @@ def test_derivatives_batch_equals_rows(rng):
     params = np.stack([rt.pack_retraction(CONFIG), rt.pack_retraction(CONFIG, force_input=True)])
     state = np.column_stack([rng.uniform(0, 1.6, 2), rng.normal(0, 0.3, 2), rng.normal(0, 5e6, 2), np.zeros(2)])
     command = np.array([[0.7], [5000.0]])
-    batch = np.empty_like(state)
-    rt.retraction_derivatives(state, params, command, batch)
-    rates = rt.retraction_stiffness_rate(state, params, command)
-    for i in range(2):
-        row = np.empty(4)
-        rt.retraction_derivatives(state[i], params[i], command[i], row)
-        np.testing.assert_allclose(batch[i], row, rtol=1e-14)
-        assert rates[i] == pytest.approx(rt.retraction_stiffness_rate(state[i], params[i], command[i]), rel=1e-14)
+    batch, _ = check_batch_equals_rows(rt.retraction_derivatives, rt.retraction_stiffness_rate, state, params, command)
     assert batch[1, rt.PRESSURE] == 0.0  # force input freezes the hydraulics
 
 
