@@ -69,6 +69,8 @@ class DropTestController(Controller):
         self.sprung_mass, self.unsprung_mass = drop.sprung_mass, drop.unsprung_mass
         self.tire_stiffness = config.tire.stiffness
         self.mu, self.cutoff = strut.friction_coefficient, strut.friction_cutoff_speed
+        self.gas_preload_pressure, self.gas_volume = strut.extended_pressure, strut.extended_volume
+        self.polytropic_exponent = strut.polytropic_exponent
 
     # Decoding --------------------------------------------------------------------------------------
 
@@ -181,7 +183,9 @@ class ForceTracking(DropTestController):
        ``n·M·g = L + F_strut`` once the strut carries load.
     2. Target (the ideal constant-force stroke, recomputed online): the flat strut force that
        stops the sprung mass in the stroke left (to ``(1 − margin)·s_max``) plus the extra tire
-       deflection, ``F = (M·g − L) + ½·M·v₁²/d``; the ground target is ``F + m·g``.
+       deflection, ``F = (M·g − L) + ½·M·v₁²/d``; the ground target is ``F + m·g``.  In a
+       low-energy drop the stroke is shortened to where the gas spring alone holds that force
+       (:meth:`flat_force_stroke`), so the stroke does not end on the rising gas spring.
     3. Wheel ringing: a flat strut force alone leaves the 16 Hz wheel mode undamped and the ground
        force overshoots.  The strut-force command instead places the wheel: it asks for the wheel
        acceleration ``−ω²·(δ − δ*) − 2ζω·δ̇`` toward ``δ* = F_g*/k_t``, i.e.
@@ -259,7 +263,49 @@ class ForceTracking(DropTestController):
         return delta, rate, v1, a2, lift, self._s_mass
 
     def flat_force(self, x, v1, delta_rate, lift, mass):
-        """The flat ground force that stops the aircraft in the stroke left (N).
+        """The flat ground force that stops the aircraft in the stroke left (N): the energy's flat force
+        (:meth:`energy_flat_force`) over :meth:`flat_force_stroke`."""
+        left = self.flat_force_stroke(x, v1, delta_rate, lift, mass)
+        return self.energy_flat_force(x, v1, delta_rate, lift, mass, left)
+
+    def flat_force_stroke(self, x, v1, delta_rate, lift, mass):
+        """The stroke the flat force is spread over, from the present stroke on (m).
+
+        The stroke left to ``(1 − margin)·s_max``, or less where the gas spring would end the stroke
+        first.  At the end of the stroke the orifice makes no force (``ṡ = 0``) and the strut holds the
+        gas force alone, so a flat ground force ``F`` over a stroke ``ℓ`` is only reachable if
+        ``F(ℓ) ≥ F_gas(s + ℓ) + m·g``.  In a low-energy drop (high lift) the flat force over the whole
+        stroke is below the gas force at its end: aiming for it, the strut would run on into the rising
+        gas spring and end above the flat force that stops it sooner.  ``ℓ`` is the largest stroke that
+        meets the condition (a bisection to 0.01 mm: ``F(ℓ)`` falls and ``F_gas(s + ℓ)`` rises with
+        ``ℓ``), with the gas force ahead carried from the measured one along the polytropic law, so that
+        the preload need not be known.
+        """
+        stroke = x["stroke"]
+        full = np.maximum((1.0 - self.margin) * self.max_stroke - stroke, 1e-3)
+        # The nominal gas law's ratio carries the measured force along (the preload cancels).
+        gas = functools.partial(
+            st.gas_force,
+            piston_area=self.piston_area,
+            extended_pressure=self.gas_preload_pressure,
+            extended_volume=self.gas_volume,
+            polytropic_exponent=self.polytropic_exponent,
+        )
+        measured_over_nominal = x["gas_force"] / gas(stroke)
+
+        def reachable(left):
+            ahead = measured_over_nominal * gas(stroke + left) + self.unsprung_mass * G
+            return self.energy_flat_force(x, v1, delta_rate, lift, mass, left) >= ahead
+
+        lo, hi = np.full_like(full, 1e-3), full.copy()
+        for _ in range(15):
+            mid = 0.5 * (lo + hi)
+            ok = reachable(mid)
+            lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
+        return np.where(reachable(full), full, lo)
+
+    def energy_flat_force(self, x, v1, delta_rate, lift, mass, left):
+        """The flat ground force that absorbs the energy over the stroke ``left`` (N).
 
         From now on the ground force ramps (tire deflecting, strut nearly locked) from its value
         ``F_g`` to ``F`` and stays there over the stroke left ``ℓ``; its work must absorb the
@@ -271,7 +317,6 @@ class ForceTracking(DropTestController):
         tire's ramp counted as it happens).
         """
         m, k = self.unsprung_mass, self.tire_stiffness
-        left = np.maximum((1.0 - self.margin) * self.max_stroke - x["stroke"], 1e-3)
         ground = x["ground_force"]
         net = (mass + m) * G - lift
         energy = 0.5 * mass * np.maximum(v1, 0.0) ** 2 + 0.5 * m * delta_rate**2

@@ -190,3 +190,53 @@ def test_lqr_design(report):
     assert _peak(rows, "nominal", "lqr") <= 2.45 and rows["nominal", "lqr"]["bottoming_rate"] == 0.0
     assert _peak(rows, "monte_carlo", "lqr") <= 2.0
     assert rows["monte_carlo", "lqr"]["bottoming_rate"] <= rows["monte_carlo", "passive"]["bottoming_rate"]
+
+
+def test_flat_force_stroke_ends_where_the_gas_spring_holds_the_force():
+    """A low-energy state spreads its flat force over a shorter stroke, one at whose end the gas spring
+    alone holds it; a high-energy state keeps the whole stroke left."""
+    from baselines.drop_test import ForceTracking, G
+    from gear_env.physics import strut as st
+
+    config = presets.F15_DROP_TEST
+    s, drop = config.strut, config.drop
+    controller = ForceTracking(config)
+    stroke = np.array([0.05, 0.05])
+    preload = np.array([1.0, 1.1]) * s.extended_pressure  # the second strut's preload is 10 % off nominal
+
+    def gas(at):
+        return st.gas_force(at, s.piston_area, preload, s.extended_volume, s.polytropic_exponent)
+
+    x = {"stroke": stroke, "gas_force": gas(stroke), "ground_force": gas(stroke) + drop.unsprung_mass * G}
+    mass = np.full(2, drop.sprung_mass)
+    full = (1.0 - controller.margin) * s.max_stroke - stroke
+    for v1, lift in ((0.8, 0.9), (1.2, 0.5)):  # low energy: the gas spring ends the stroke
+        args = (x, np.full(2, v1), np.zeros(2), np.full(2, lift * drop.weight), mass)
+        left = controller.flat_force_stroke(*args)
+        assert np.all(left < 0.9 * full)
+        force = controller.energy_flat_force(*args, left)
+        np.testing.assert_allclose(force, gas(stroke + left) + drop.unsprung_mass * G, rtol=1e-3)
+        np.testing.assert_allclose(controller.flat_force(*args), force, rtol=0.0)
+    nominal = (x, np.full(2, drop.touchdown_speed), np.zeros(2), np.zeros(2), mass)
+    np.testing.assert_allclose(controller.flat_force_stroke(*nominal), full, rtol=0.0)
+
+
+def test_gas_limited_stroke_lowers_the_peak_only_where_the_gas_spring_limits():
+    """Against the same law aimed at the whole stroke left: the same nominal drop (not gas-limited), and a
+    lower peak in the FAR 25 limit drop (lift = weight, low energy), where the whole-stroke target ended the
+    stroke on the rising gas spring (1.510 W against 1.451 W when measured)."""
+    from baselines.drop_test import ForceTracking
+
+    class WholeStroke(ForceTracking):
+        def flat_force_stroke(self, x, *estimates):
+            return np.maximum((1.0 - self.margin) * self.max_stroke - x["stroke"], 1e-3)
+
+    def peak(controller_type, config):
+        env = DropTestVectorEnv(1, config, record_metrics=True)
+        metrics, _ = rollout(env, controller_type(config), seed=0)
+        return metrics[0]["peak_ground_force_W"], metrics[0]["bottomed"]
+
+    nominal, limit = presets.F15_DROP_TEST, presets.FAR25_LIMIT_DROP
+    assert peak(ForceTracking, nominal)[0] == pytest.approx(peak(WholeStroke, nominal)[0], rel=1e-9)
+    (gas_limited, bottomed), (whole, _) = peak(ForceTracking, limit), peak(WholeStroke, limit)
+    assert gas_limited <= 0.97 * whole and not bottomed
