@@ -24,6 +24,8 @@ DROP_NOMINAL_GAIN = 0.15
 DROP_MONTE_CARLO_GAIN = 0.20
 #: The semi-active controllers an agent must beat on the Monte-Carlo mean.
 SEMI_ACTIVE = ("force_tracking", "skyhook", "lqr")
+#: The classical controllers :func:`agent_targets` compares an agent with, per environment.
+TARGET_BASELINES = {"DropTest": ("passive", *SEMI_ACTIVE), "Retraction": ("pid",)}
 
 
 def _row(rows, suite, controller):

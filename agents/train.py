@@ -10,7 +10,9 @@ Every ``--eval-freq`` steps a validation callback runs the current deterministic
 validation set, the benchmark's own suites (:data:`baselines.benchmark.ENVS`) with seeds offset
 from the benchmark's (:data:`VALIDATION_SEED_OFFSET`) and ``--eval-size`` members for the
 Monte-Carlo suites, and reports the benchmark's figures (DropTest: peak ground force / W, over the
-ideal, efficiency, bottoming rate); the best by mean validation return is kept in ``OUT/best/``.
+ideal, efficiency, bottoming rate) and checks the agent targets there, against the classical
+controllers run on the same set; the best (``--select targets``: most targets met, then the mean
+validation return; ``--select return``: the return alone) is kept in ``OUT/best/``.
 
 Writes to ``--out`` (default ``runs/<Env>_<algo>_s<seed>``): ``model.zip``, ``vecnormalize.pkl``
 (with ``normalize``), ``train.json`` (command, seed, timesteps, wall time, speed, hyperparameters,
@@ -43,6 +45,8 @@ HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
 VALIDATION_SEED_OFFSET = 100_000
 #: rl-zoo3 keys this trainer cannot honour on a native vector env (per-env gym wrappers, frame stacks).
 UNSUPPORTED = ("frame_stack", "env_wrapper", "vec_env_wrapper", "callback")
+#: How the validation callback ranks models (:meth:`Validation.rank`).
+SELECT = ("targets", "return")
 #: Figures printed first in the validation line, when present.
 HEADLINE = (
     "mean_peak_ground_force_W",
@@ -273,15 +277,28 @@ def training_calibration(env_id: str, env_kwargs: dict, config=None):
 class Validation:
     """A fixed validation set: the benchmark's suites of the environment, reseeded, or the training distribution.
 
+    Where the environment has agent targets (:func:`agents.evaluate.agent_targets`), each run also checks
+    them on the validation set, against the classical controllers they name
+    (:data:`agents.evaluate.TARGET_BASELINES`, run once on the same suites), and :meth:`rank` puts the
+    number of targets met before the return (``select="targets"``): the return, with its shaping bonuses
+    and penalties, can prefer a model that misses a target the benchmark checks.
+
     Args:
         env_id: the environment id.
         env_kwargs: the training env's kwargs (used only without benchmark suites).
         size: members of each multi-drop suite (Monte-Carlo), at most the suite's own size.
         suites: names of the benchmark suites to use (default: all).
         seed_offset: added to each suite's seed.
+        select: ``"targets"`` (targets met, then return) or ``"return"`` (the mean return alone).
     """
 
-    def __init__(self, env_id, env_kwargs=None, size=64, suites=None, seed_offset=VALIDATION_SEED_OFFSET):
+    def __init__(
+        self, env_id, env_kwargs=None, size=64, suites=None, seed_offset=VALIDATION_SEED_OFFSET, select="targets"
+    ):
+        if select not in SELECT:
+            raise ValueError(f"select must be one of {SELECT}, got {select!r}")
+        self.select = select
+        self._baseline_rows = None
         self.env_id = env_id
         self.env_name = env_name(env_id)
         self.bench = _bench(self.env_name)
@@ -302,7 +319,8 @@ class Validation:
         return [{"name": s.name, "num_envs": min(s.num_envs, self.size), "seed": s.seed} for s in self.suites]
 
     def run(self, policy: AgentPolicy) -> dict:
-        """``{"score": mean validation return (higher is better), "suites": {name: summary + mean_return}}``."""
+        """``{"score": mean validation return (higher is better), "suites": {name: summary + mean_return}}``, plus
+        ``"targets"`` (``[{"target", "holds", "detail"}]``) and ``"targets_met"`` where the environment has targets."""
         out = {}
         if self.suites is None:
             import gymnasium as gym
@@ -324,9 +342,51 @@ class Validation:
                 env = self.bench.make_env(suite, min(suite.num_envs, self.size))
                 metrics, returns = _episodes(env, controller, suite.seed)
                 env.close()
-                out[suite.name] = dict(self.bench.summarize(metrics), mean_return=float(np.mean(returns)))
+                out[suite.name] = dict(self.bench.summarize(metrics, suite), mean_return=float(np.mean(returns)))
         score = float(np.mean([row["mean_return"] for row in out.values()]))
-        return {"score": score, "suites": out}
+        figures = {"score": score, "suites": out}
+        targets = self.targets(out)
+        if targets:
+            figures["targets"] = targets
+            figures["targets_met"] = sum(t["holds"] for t in targets)
+        return figures
+
+    def targets(self, summaries: dict) -> list[dict]:
+        """The agent targets on the validation set for these suite ``summaries`` of the agent (``[]``: none)."""
+        from agents.evaluate import TARGET_BASELINES, agent_targets
+        from baselines.controller import AGENT_PREFIX
+
+        baselines = TARGET_BASELINES.get(self.env_name)
+        if self.suites is None or not baselines:
+            return []
+        if self._baseline_rows is None:
+            self._baseline_rows = [
+                dict(self._baseline_summary(suite, name), suite=suite.name, controller=name)
+                for suite in self.suites
+                for name in baselines
+            ]
+        name = AGENT_PREFIX + "validation"
+        rows = self._baseline_rows + [dict(row, suite=suite, controller=name) for suite, row in summaries.items()]
+        return [
+            {"target": t, "holds": bool(ok), "detail": d} for t, ok, d in agent_targets(self.env_name, rows, [name])
+        ]
+
+    def _baseline_summary(self, suite, name: str) -> dict:
+        from baselines.controller import make_controller, rollout
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
+            controller = make_controller(self.env_name, name, suite.config, **self.bench.calibration(suite))
+        env = self.bench.make_env(suite, min(suite.num_envs, self.size))
+        metrics, _ = rollout(env, controller, seed=suite.seed)
+        env.close()
+        return self.bench.summarize(metrics, suite)
+
+    def rank(self, figures: dict) -> tuple:
+        """Sort key of validation ``figures`` (higher is better)."""
+        if self.select == "targets":
+            return (figures.get("targets_met", 0), figures["score"])
+        return (figures["score"],)
 
 
 def _episodes(env, controller, seed):
@@ -356,7 +416,8 @@ def headline(figures: dict) -> str:
         keys = [k for k in HEADLINE if k in row][:4] or [k for k, v in row.items() if isinstance(v, float)][:3]
         values = ", ".join(f"{k.removeprefix('mean_')} {_fmt(row[k], k)}" for k in keys)
         parts.append(f"{name}: {values}")
-    return f"return {figures['score']:.4f} | " + " | ".join(parts)
+    met = f" | targets {figures['targets_met']}/{len(figures['targets'])}" if figures.get("targets") else ""
+    return f"return {figures['score']:.4f}{met} | " + " | ".join(parts)
 
 
 def _fmt(value, key):
@@ -398,11 +459,13 @@ def _validation_callback_class():
             entry = {"timesteps": int(self.num_timesteps), "wall_s": time.perf_counter() - t0, **figures}
             self.history.append(entry)
             self.logger.record("validation/score", figures["score"])
+            if "targets_met" in figures:
+                self.logger.record("validation/targets_met", figures["targets_met"])
             for suite, row in figures["suites"].items():
                 for key, value in row.items():
                     if isinstance(value, (int, float)) and math.isfinite(value):
                         self.logger.record(f"validation/{suite}/{key}", value)
-            improved = self.best is None or figures["score"] > self.best["score"]
+            improved = self.best is None or self.validation.rank(figures) > self.validation.rank(self.best)
             if improved:
                 self.best = entry
                 self.best_dir.mkdir(parents=True, exist_ok=True)
@@ -448,6 +511,7 @@ def train(
     eval_freq: int | None = None,
     eval_size: int = 64,
     eval_suites=None,
+    select: str = "targets",
     checkpoint_freq: int | None = None,
     progress: bool = True,
     verbose: int = 1,
@@ -472,6 +536,7 @@ def train(
         eval_freq: validate every this many environment steps (default ``timesteps // 10``; 0: only at the end).
         eval_size: members of each Monte-Carlo validation suite.
         eval_suites: the benchmark suites to validate on (default all).
+        select: how ``best/`` is chosen (:meth:`Validation.rank`): ``"targets"`` or ``"return"``.
         checkpoint_freq: checkpoint every this many steps (default ``timesteps // 5``; 0: none).
         progress: SB3's progress bar (tqdm + rich).
         verbose: SB3 verbosity (1: the logger table) and the validation lines.
@@ -555,8 +620,9 @@ def train(
             "python": sys.version.split()[0],
         },
     }
-    validation = Validation(env_id, setup.env_kwargs, size=eval_size, suites=eval_suites)
+    validation = Validation(env_id, setup.env_kwargs, size=eval_size, suites=eval_suites, select=select)
     meta["validation_set"] = validation.describe()
+    meta["select"] = select
     eval_freq = max(setup.n_timesteps // 10, 1) if eval_freq is None else int(eval_freq)
     checkpoint_freq = max(setup.n_timesteps // 5, 1) if checkpoint_freq is None else int(checkpoint_freq)
     validator = _validation_callback_class()(validation, eval_freq, out / "best", meta, verbose=verbose)
@@ -617,6 +683,8 @@ def main(argv=None) -> int:
     parser.add_argument("--eval-freq", type=int, help="validate every N env steps (default timesteps/10; 0: at end)")
     parser.add_argument("--eval-size", type=int, default=64, help="Monte-Carlo validation members (default 64)")
     parser.add_argument("--eval-suites", help="comma-separated benchmark suites to validate on (default all)")
+    parser.add_argument("--select", default="targets", choices=SELECT,
+                        help="best/ by targets met then return (default), or by return")  # fmt: skip
     parser.add_argument("--checkpoint-freq", type=int, help="checkpoint every N env steps (default timesteps/5)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--verbose", type=int, default=1)
@@ -642,6 +710,7 @@ def main(argv=None) -> int:
         eval_freq=args.eval_freq,
         eval_size=args.eval_size,
         eval_suites=args.eval_suites.split(",") if args.eval_suites else None,
+        select=args.select,
         checkpoint_freq=args.checkpoint_freq,
         progress=not args.no_progress,
         verbose=args.verbose,

@@ -64,7 +64,7 @@ class EnvBench:
     suites: list
     make_env: Callable  # (suite, num_envs) -> vector env
     calibration: Callable  # (suite) -> dict of keyword arguments for the controller factories
-    summarize: Callable  # (list of metrics dicts) -> dict of row fields
+    summarize: Callable  # (list of metrics dicts, suite) -> dict of row fields
     plots: Callable | None = None  # (out_dir, results) -> list of paths
     targets: Callable | None = None  # (rows) -> list of (target, holds, detail)
     history_suites: tuple = ()  # suites whose observation history is kept for the plots
@@ -111,7 +111,7 @@ def _drop_calibration(suite: Suite) -> dict:
     return {"scales": observation_scales(suite.config, suite.ranges.get("sink_rate_range"))}
 
 
-def _drop_summary(metrics: list[dict]) -> dict:
+def _drop_summary(metrics: list[dict], suite: Suite | None = None) -> dict:
     def column(key):
         return np.array([m[key] for m in metrics], dtype=float)
 
@@ -643,7 +643,7 @@ def run(envs=None, controllers=None, quick=False, out="results", plots=True, pro
         env = bench.make_env(suite, suite.size(quick))
         metrics, trace = rollout(env, controller, seed=suite.seed, history=suite.name in bench.history_suites)
         env.close()
-        summary = bench.summarize(metrics, suite) if bench.name != "DropTest" else bench.summarize(metrics)
+        summary = bench.summarize(metrics, suite)
         row = {"env": bench.name, "suite": suite.name, "controller": name, **summary}
         row["wall_s"] = time.perf_counter() - t0
         rows.append(row)

@@ -95,7 +95,11 @@ def test_ppo_training_writes_model_normalization_and_record(ppo_run):
     assert final["monte_carlo"]["num_drops"] == 4
     history = saved["validation"]["history"]
     assert [h["timesteps"] for h in history] == [1024, 2048]
-    assert saved["validation"]["best"]["score"] == max(h["score"] for h in history)
+    assert saved["select"] == "targets"
+    for h in history:  # the DropTest targets, nominal and Monte-Carlo, checked on the validation set
+        assert len(h["targets"]) == 2 and h["targets_met"] == sum(t["holds"] for t in h["targets"])
+    best = max(history, key=lambda h: (h["targets_met"], h["score"]))
+    assert saved["validation"]["best"]["timesteps"] == best["timesteps"]
     assert record["validation"]["final"]["score"] == saved["validation"]["final"]["score"]
 
 
@@ -227,6 +231,34 @@ def test_validation_is_deterministic(ppo_run):
     assert first == second
     other = agent_train.Validation(DROP, size=4, suites=["monte_carlo"], seed_offset=7).run(policy)
     assert other["suites"]["monte_carlo"] != first["suites"]["monte_carlo"]
+
+
+class _Classical:
+    """A stand-in policy for :class:`agents.train.Validation`: a classical controller under the policy's interface."""
+
+    def __init__(self, name):
+        self.name = name
+
+    def controller(self, config, name=None, **calibration):
+        from baselines.controller import make_controller
+
+        return make_controller("DropTest", self.name, config, **calibration)
+
+
+def test_validation_ranks_by_the_targets_met_before_the_return():
+    """force_tracking meets the nominal target (15.8 % below passive) but is not below itself on the Monte-Carlo
+    suite; passive meets neither. ``select="targets"`` ranks them so whatever their returns."""
+    validation = agent_train.Validation(DROP, size=8, suites=["nominal", "monte_carlo"])
+    tracking, passive = validation.run(_Classical("force_tracking")), validation.run(_Classical("passive"))
+    assert [t["holds"] for t in tracking["targets"]] == [True, False]
+    assert "force_tracking" in tracking["targets"][1]["detail"]
+    assert passive["targets_met"] == 0 and tracking["targets_met"] == 1
+    worse_return = dict(tracking, score=passive["score"] - 1.0)
+    assert validation.rank(worse_return) > validation.rank(passive)
+    by_return = agent_train.Validation(DROP, size=8, suites=["nominal"], select="return")
+    assert by_return.rank(worse_return) < by_return.rank(passive)
+    with pytest.raises(ValueError, match="select"):
+        agent_train.Validation(DROP, select="best")
 
 
 def test_evaluate_ranks_agents_with_the_baselines(ppo_run, tmp_path, capsys):
