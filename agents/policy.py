@@ -197,7 +197,8 @@ class AgentPolicy:
             base = make_base(self.env_name, self.residual, config, **calibration)
             features = bool(self.residual.get("features"))
             return ResidualController(base, self, self.residual["scale"], name or AGENT_PREFIX + self.algo,
-                                      adapt=adapt, features=features, gate=self.residual.get("gate"))  # fmt: skip
+                                      adapt=adapt, features=features, gate=self.residual.get("gate"),
+                                      knob=self.residual.get("knob"))  # fmt: skip
         return PolicyController(
             config,
             policy,

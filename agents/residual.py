@@ -34,6 +34,7 @@ __all__ = [
     "BaseTwin",
     "ResidualController",
     "ResidualVecEnv",
+    "knob_values",
     "make_base",
     "residual_action",
     "residual_spec",
@@ -53,6 +54,7 @@ def residual_spec(
     shaping: dict | None = None,
     gate: dict | None = None,
     zero_init: bool = False,
+    knob: dict | None = None,
 ) -> dict:
     """The ``train.json`` entry of a residual policy (JSON-able).
 
@@ -72,6 +74,12 @@ def residual_spec(
     near DropTest's stop the base controller acts alone (:func:`stroke_gate`).  ``zero_init`` (training
     only) zeroes the policy's output layer so that training starts from a zero correction
     (:func:`zero_correction`).
+
+    ``knob`` (``{"name": gain, "low": a, "high": b}``, used when acting too) makes the policy set one of the
+    base controller's gains instead of correcting its action: each step the base acts with
+    ``gain = a + (b − a)·(c + 1)/2`` per member, ``c`` the clipped correction (:func:`knob_values`), and its
+    action is the one executed.  A zero correction is the midpoint, so with the base's own value there it
+    reproduces the base exactly.  ``scale`` and ``gate`` do not apply (there is no additive correction).
     """
     scale = float(scale)
     if not 0.0 < scale <= 2.0:
@@ -90,6 +98,12 @@ def residual_spec(
         spec["gate"] = {k: float(v) for k, v in gate.items()}
     if zero_init:
         spec["zero_init"] = True
+    if knob:
+        if set(knob) != {"name", "low", "high"} or not float(knob["low"]) < float(knob["high"]):
+            raise ValueError(f"knob must be {{'name': gain, 'low': a, 'high': b}} with a < b, got {knob!r}")
+        if gate:
+            raise ValueError("a knob sets a gain of the base; a gate scales an additive correction: not both")
+        spec["knob"] = {"name": str(knob["name"]), "low": float(knob["low"]), "high": float(knob["high"])}
     return spec
 
 
@@ -168,6 +182,20 @@ def make_base(env_name: str, spec: dict, config, **calibration) -> Controller:
     return make_controller(env_name, spec["base"], config, **calibration, **dict(spec.get("base_kwargs") or {}))
 
 
+def knob_values(knob: dict, correction) -> np.ndarray:
+    """``(N,)`` values ``low + (high − low)·(c + 1)/2`` of the base's gain for the corrections ``c`` (clipped)."""
+    correction = np.asarray(correction, dtype=np.float64)
+    c = np.clip(correction.reshape(len(correction), -1)[:, 0], -1.0, 1.0)
+    return knob["low"] + (knob["high"] - knob["low"]) * 0.5 * (c + 1.0)
+
+
+def set_knob(base: Controller, knob: dict, correction) -> None:
+    """Give ``base`` the gain values of ``correction`` (:func:`knob_values`), one per member."""
+    if not hasattr(base, knob["name"]):
+        raise AttributeError(f"{base.name} has no gain {knob['name']!r} to set")
+    setattr(base, knob["name"], knob_values(knob, correction))
+
+
 def residual_action(base_action, correction, scale: float, gate=None) -> np.ndarray:
     """``clip(base + scale · gate · clip(correction, -1, 1), -1, 1)`` as float32, batched ``(N, act_dim)``
     (``gate``: ``None`` or the :func:`stroke_gate` factor)."""
@@ -188,13 +216,25 @@ class ResidualController(Controller):
         name: the leaderboard name (``agent:<algo>``).
         adapt: ``raw obs -> obs`` the policy was trained with (:func:`agents.observation_adapter`), or ``None``.
         features: append :func:`base_features` to the policy's observation.
+        gate: the :func:`stroke_gate` of the correction, or ``None``.
+        knob: the policy sets this gain of the base instead (:func:`residual_spec`), or ``None``.  The
+            policy then acts first, on features of the base's state before it acts (and its last action).
     """
 
     def __init__(
-        self, base: Controller, policy, scale: float, name: str, adapt=None, features: bool = False, gate=None
+        self,
+        base: Controller,
+        policy,
+        scale: float,
+        name: str,
+        adapt=None,
+        features: bool = False,
+        gate=None,
+        knob=None,
     ):
         super().__init__(base.config)
         self.gate = dict(gate) if gate else None
+        self.knob = dict(knob) if knob else None
         self.base = base
         self.policy = policy
         self.scale = float(scale)
@@ -210,14 +250,25 @@ class ResidualController(Controller):
         self.base.reset(num_envs)
 
     def reset_envs(self, mask: np.ndarray) -> None:
+        super().reset_envs(mask)
         self.base.reset_envs(mask)
 
-    def _act(self, obs):
-        base_action = self.base.act(obs)
+    def _reset_state(self, n):
+        self._s_last_action = np.zeros((n, self.act_dim))
+
+    def _seen(self, obs, base_action):
         seen = np.asarray(self.adapt(obs) if self.adapt is not None else obs, dtype=np.float32)
         if self.features:
             seen = np.concatenate([seen, base_features(self.base, base_action)], axis=1)
-        correction = self.policy(seen)
+        return seen
+
+    def _act(self, obs):
+        if self.knob:
+            set_knob(self.base, self.knob, self.policy(self._seen(obs, self._s_last_action)))
+            self._s_last_action = np.asarray(self.base.act(obs), dtype=np.float64)
+            return self._s_last_action.astype(np.float32)
+        base_action = self.base.act(obs)
+        correction = self.policy(self._seen(obs, base_action))
         return residual_action(base_action, correction, self.scale, stroke_gate(obs, self.gate))
 
 
@@ -292,9 +343,11 @@ class ResidualVecEnv(_vec_env_wrapper()):
         shaping: dict | None = None,
         gate=None,
         twin: BaseTwin | None = None,
+        knob=None,
     ):
         self.base = base
         self.twin = twin
+        self.knob = dict(knob) if knob else None
         self.gate = dict(gate) if gate else None
         self.scale = float(scale)
         self.features = bool(features)
@@ -313,10 +366,13 @@ class ResidualVecEnv(_vec_env_wrapper()):
         super().__init__(venv, observation_space=space)
         self._base_action = None
         self._raw_obs = None
+        self._last_action = None
 
     def _observe(self, obs, base=None):
+        """The policy's observation of raw ``obs`` and the base's action on it (with a knob: its last action,
+        the base acting only once the policy has set the gain, in :meth:`step_async`)."""
         base = self.base if base is None else base
-        action = base.act(obs)
+        action = self._last_action if self.knob else base.act(obs)
         if not self.features:
             return obs, action
         return np.concatenate([obs, base_features(base, action)], axis=1), action
@@ -327,6 +383,7 @@ class ResidualVecEnv(_vec_env_wrapper()):
     def reset(self):
         obs = np.asarray(self.venv.reset())
         self.base.reset(self.num_envs)
+        self._last_action = np.zeros((self.num_envs, self.base.act_dim))
         if self.twin is not None:
             self.twin.restart(np.ones(self.num_envs, dtype=bool), self._episodes(range(self.num_envs)))
         self._raw_obs = obs
@@ -334,10 +391,15 @@ class ResidualVecEnv(_vec_env_wrapper()):
         return out
 
     def step_async(self, actions: np.ndarray) -> None:
-        self._taken = self._base_action
         self._correction = np.clip(np.asarray(actions, dtype=np.float64).reshape(self._base_action.shape), -1, 1)
-        gate = stroke_gate(self._raw_obs, self.gate)
-        self.venv.step_async(residual_action(self._base_action, actions, self.scale, gate))
+        if self.knob:
+            set_knob(self.base, self.knob, actions)
+            executed = self.base.act(self._raw_obs)
+            self._last_action = np.asarray(executed, dtype=np.float64)
+        else:
+            executed = residual_action(self._base_action, actions, self.scale, stroke_gate(self._raw_obs, self.gate))
+        self._taken = self._base_action if not self.knob else executed
+        self.venv.step_async(executed)
         self._twin_rewards = self.twin.step() if self.twin is not None else None
 
     def step_wait(self):
@@ -368,6 +430,7 @@ class ResidualVecEnv(_vec_env_wrapper()):
                 for i in np.flatnonzero(dones):
                     infos[i]["terminal_observation"] = terminal[i]
             self.base.reset_envs(dones)
+            self._last_action[dones] = 0.0
             if self.twin is not None:  # SAME_STEP: the agent's members already hold their next episodes
                 self.twin.restart(dones, self._episodes(np.flatnonzero(dones)))
         self._raw_obs = obs

@@ -229,7 +229,8 @@ def make_vec_env(
             twin_env = gym.make_vec(env_id, num_envs=n_envs, autoreset_mode=AutoresetMode.DISABLED, **kwargs)
             twin = BaseTwin(twin_env.core, make_base(env_name(env_id), residual, vec.config, **calibration))
         gate = residual.get("gate")
-        venv = ResidualVecEnv(venv, base, residual["scale"], features=features, shaping=shaping, gate=gate, twin=twin)
+        venv = ResidualVecEnv(venv, base, residual["scale"], features=features, shaping=shaping, gate=gate, twin=twin,
+                              knob=residual.get("knob"))  # fmt: skip
     return VecMonitor(venv)
 
 

@@ -283,3 +283,63 @@ def test_base_difference_reward_subtracts_the_base_alone_on_the_same_scenario():
     assert gained > 0.1
     with pytest.raises(ValueError, match="BaseTwin"):
         ResidualVecEnv(plain.venv.venv, make_base("DropTest", SPEC, plain.venv.venv.env.config), 0.3, shaping=shaping)
+
+
+MARGIN_KNOB = {"name": "margin", "low": 0.0, "high": 0.1}
+
+
+def test_knob_sets_the_base_gain_and_its_midpoint_is_the_base():
+    """With a knob the policy sets force_tracking's stroke margin: a zero correction is the base's 0.05 exactly,
+    ±1 the knob's ends, each exactly the classical law built with that margin."""
+    from baselines.drop_test import ForceTracking
+
+    spec = residual_spec("force_tracking", 0.1, knob=MARGIN_KNOB)
+    assert spec["knob"] == MARGIN_KNOB
+    bench = benchmark.ENVS["DropTest"]
+    suite = next(s for s in bench.suites if s.name == "monte_carlo")
+    calibration, n = bench.calibration(suite), 16
+    for value, margin in ((0.0, ForceTracking.margin), (1.0, 0.1), (-1.0, 0.0)):
+        expected, _ = rollout(bench.make_env(suite, n), ForceTracking(suite.config, margin=margin, **calibration),
+                              seed=suite.seed)  # fmt: skip
+        base = make_base("DropTest", spec, suite.config, **calibration)
+        controller = ResidualController(base, lambda o, v=value: np.full((len(o), 1), v), 0.1, "k", knob=spec["knob"])
+        got, _ = rollout(bench.make_env(suite, n), controller, seed=suite.seed)
+        _same_metrics(expected, got)
+    with pytest.raises(ValueError, match="knob"):
+        residual_spec("force_tracking", 0.1, knob={"name": "margin", "low": 0.1, "high": 0.0})
+    with pytest.raises(ValueError, match="gate"):
+        residual_spec("force_tracking", 0.1, knob=MARGIN_KNOB, gate={"start": 0.9, "end": 0.95})
+    with pytest.raises(AttributeError, match="no gain"):
+        bad = ResidualController(make_base("DropTest", spec, suite.config, **calibration), _zero, 0.1, "bad",
+                                 knob={"name": "nope", "low": 0.0, "high": 1.0})  # fmt: skip
+        bad.act(np.zeros((1, 8)))
+
+
+def test_knob_training_env_acts_as_the_deployed_controller():
+    """The training wrapper and the benchmark controller give a knob policy the same observations (features of
+    the base's state before it acts, and its last action) and execute the same actions, across autoresets."""
+    n, kwargs = 3, dict(FAST_KWARGS, max_episode_steps=60)
+    spec = residual_spec("force_tracking", 0.1, features=True, knob=MARGIN_KNOB)
+
+    def policy(seen):  # depends on the stroke and on every feature
+        return np.tanh(3.0 * seen[:, :1] - seen[:, 8:9] + 2.0 * seen[:, 9:10] + seen[:, 10:11])
+
+    venv = agent_train.make_vec_env(DROP, n, kwargs, record_metrics=True, residual=spec)
+    venv.seed(5)
+    obs = venv.reset()
+    config = venv.venv.unwrapped.env.config
+    base = make_base("DropTest", spec, config, **agent_train._calibration(DROP, kwargs, config))
+    deployed = ResidualController(base, policy, 0.1, "knob", features=True, knob=spec["knob"])
+    deployed.reset(n)
+    moved = 0.0
+    for _ in range(150):  # several autoresets per member
+        seen = deployed._seen(obs[:, :8], deployed._s_last_action)
+        np.testing.assert_array_equal(obs, seen)
+        action = deployed.act(obs[:, :8])
+        obs, _, dones, infos = venv.step(policy(obs).astype(np.float32))
+        np.testing.assert_array_equal(np.array([i["base_action"] for i in infos]), action)
+        moved = max(moved, float(np.ptp(base.margin)))
+        if dones.any():
+            deployed.reset_envs(dones)
+    assert moved > 0.01  # the margin differs between members: the policy's output is used
+    venv.close()
