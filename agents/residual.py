@@ -19,8 +19,9 @@ training-time actions exactly, and a zero correction reproduces the base control
 
 With ``features`` (``"features": true`` in the spec) the policy also sees what the base controller
 knows and a memoryless policy cannot (:func:`base_features`): the base's action and, for
-``force_tracking``, its lift and sprung-mass estimates (latched from the accelerometer before
-contact and from the load once the strut carries it).  The observation is then the raw one with
+``force_tracking`` and the laws built on it, its lift and sprung-mass estimates (latched from the
+accelerometer before contact and from the load once the strut carries it) and its flat-force target
+(from the sprung speed, which needs the tire load's rate).  The observation is then the raw one with
 these appended (``obs_dim + k``); :func:`agents.observation_adapter` applies to the raw part only.
 """
 
@@ -29,6 +30,7 @@ import copy
 import numpy as np
 
 from baselines.controller import Controller, make_controller
+from gear_env.units import STANDARD_GRAVITY
 
 __all__ = [
     "BaseTwin",
@@ -156,16 +158,19 @@ def zero_correction(model, log_std: float = -1.0) -> None:
 
 def num_features(base: Controller) -> int:
     """How many entries :func:`base_features` appends for ``base``."""
-    return 3 if hasattr(base, "_s_lift") or getattr(base, "name", "") == "force_tracking" else 1
+    return 4 if hasattr(base, "_s_flat_force") or getattr(base, "name", "") == "force_tracking" else 1
 
 
 def base_features(base: Controller, base_action: np.ndarray) -> np.ndarray:
     """``(N, k)`` float32: the base's action, and force_tracking's lift-ratio and sprung-mass estimates
-    (mass as ``estimate / nominal − 1``), all order one."""
+    (mass as ``estimate / nominal − 1``) and its last flat ground-force target (in nominal weights: how hard
+    the drop is, from its energy and the stroke left), all order one."""
     columns = [np.asarray(base_action, dtype=np.float64).reshape(len(base_action), -1)[:, :1]]
-    if num_features(base) == 3:
+    if num_features(base) == 4:
+        weight = (base.sprung_mass + base.unsprung_mass) * STANDARD_GRAVITY
         columns.append(np.nan_to_num(base._s_lift, nan=0.0)[:, None])
         columns.append((base._s_mass / base.sprung_mass - 1.0)[:, None])
+        columns.append((base._s_flat_force / weight)[:, None])
     return np.concatenate(columns, axis=1).astype(np.float32)
 
 

@@ -20,11 +20,11 @@ import shutil
 from pathlib import Path
 
 import agents
-from agents.evaluate import agent_targets
+from agents.evaluate import TARGET_BASELINES, agent_targets
 from agents.export import POLICY_FILE, export_policy
 
-#: The classical controllers each environment's targets compare with.
-COMPARE = {"DropTest": ["passive", "force_tracking", "skyhook", "lqr"], "Retraction": ["pid", "lqr"]}
+#: The classical controllers ranked beside the policy: those its targets compare with, and Retraction's LQR.
+COMPARE = {"DropTest": [*TARGET_BASELINES["DropTest"]], "Retraction": [*TARGET_BASELINES["Retraction"], "lqr"]}
 #: The figures recorded per suite.
 FIGURES = {
     "DropTest": ("mean_peak_ground_force_W", "mean_ideal_ratio", "bottoming_rate", "bounce_rate", "mean_efficiency"),

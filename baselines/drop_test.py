@@ -228,6 +228,7 @@ class ForceTracking(DropTestController):
         self._s_contact = np.zeros(n, dtype=bool)
         self._s_lift = np.full(n, np.nan)
         self._s_mass = np.full(n, self.sprung_mass)
+        self._s_flat_force = np.zeros(n)
         self._s_command = np.full(n, np.nan)
         self._s_integral = np.zeros(n)
         self._s_compressed = np.zeros(n, dtype=bool)
@@ -329,6 +330,7 @@ class ForceTracking(DropTestController):
         m = self.unsprung_mass
         delta, delta_rate, v1, a2, lift, mass = self.estimates(x)
         flat = self.flat_force(x, v1, delta_rate, lift, mass)
+        self._s_flat_force = flat  # kept: residual agents observe it (agents.residual.base_features)
         target_delta = flat / self.tire_stiffness
         accel = -(self.omega**2) * (delta - target_delta) - 2.0 * self.zeta * self.omega * delta_rate
         desired = x["ground_force"] - m * G + m * accel

@@ -77,7 +77,7 @@ def test_zero_residual_training_env_reproduces_the_base_controller():
     kwargs = dict(FAST_KWARGS, max_episode_steps=60)
     venv = agent_train.make_vec_env(DROP, n, kwargs, record_metrics=True, residual=residual_spec(**SPEC))
     inner = venv.venv
-    assert isinstance(inner, ResidualVecEnv) and venv.observation_space.shape == (8 + 3,)
+    assert isinstance(inner, ResidualVecEnv) and venv.observation_space.shape == (8 + 4,)
     venv.seed(11)
     obs = venv.reset()
     config = inner.unwrapped.env.config
@@ -89,7 +89,7 @@ def test_zero_residual_training_env_reproduces_the_base_controller():
         obs, _, dones, infos = venv.step(np.zeros((n, 1), dtype=np.float32))
         np.testing.assert_array_equal(np.array([i["base_action"] for i in infos]), expected)
         for i in np.flatnonzero(dones):
-            assert infos[i]["terminal_observation"].shape == (11,)
+            assert infos[i]["terminal_observation"].shape == (12,)
         if dones.any():
             reference.reset_envs(dones)
     venv.close()
@@ -322,7 +322,7 @@ def test_knob_training_env_acts_as_the_deployed_controller():
     spec = residual_spec("force_tracking", 0.1, features=True, knob=MARGIN_KNOB)
 
     def policy(seen):  # depends on the stroke and on every feature
-        return np.tanh(3.0 * seen[:, :1] - seen[:, 8:9] + 2.0 * seen[:, 9:10] + seen[:, 10:11])
+        return np.tanh(3.0 * seen[:, :1] - seen[:, 8:9] + 2.0 * seen[:, 9:10] + seen[:, 10:11] - 0.3 * seen[:, 11:12])
 
     venv = agent_train.make_vec_env(DROP, n, kwargs, record_metrics=True, residual=spec)
     venv.seed(5)

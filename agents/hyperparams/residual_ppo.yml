@@ -14,7 +14,8 @@
 # * bottoming penalty 2 (default 1) and `shaping`, a training-only graded stroke barrier from 99 % of the
 #   stroke: with only the one-time penalty the policy traded a slightly lower early peak for bottoming (26-40 %
 #   of the Monte-Carlo drops); penalty 5 made it too conservative (nominal 2.7 W).
-# * `features`: the policy also sees the base's action and its lift and mass estimates (agents.residual);
+# * `features`: the policy also sees the base's action, its lift and mass estimates and its flat-force target
+#   (agents.residual);
 #   scale 0.1 (0.2-0.3 drifted further from the base).
 gear_env/DropTest-v0:
   residual: "dict(base='force_tracking', scale=0.1, base_kwargs=dict(margin=0.055), features=True, shaping=dict(stroke_limit=0.99, stroke_weight=0.2))"
