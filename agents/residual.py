@@ -15,7 +15,9 @@ stateful (estimators, integrators) and is reset per sub-environment on autoreset
   ``"residual"`` entry (``{"base": name, "scale": s, "base_kwargs": {...}}``).
 
 Both go through :func:`residual_action`, the same arithmetic, so a trained policy reproduces its
-training-time actions exactly, and a zero correction reproduces the base controller exactly.
+training-time actions exactly, and a zero correction reproduces the base controller exactly.  With a
+``knob`` (:func:`residual_spec`) the policy sets one of the base's gains instead and the base's action is
+executed; both sides then let the policy act first, on the same features, so the same holds.
 
 With ``features`` (``"features": true`` in the spec) the policy also sees what the base controller
 knows and a memoryless policy cannot (:func:`base_features`): the base's action and, for

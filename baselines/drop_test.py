@@ -265,9 +265,11 @@ class ForceTracking(DropTestController):
 
     def flat_force(self, x, v1, delta_rate, lift, mass):
         """The flat ground force that stops the aircraft in the stroke left (N): the energy's flat force
-        (:meth:`energy_flat_force`) over :meth:`flat_force_stroke`."""
+        (:meth:`energy_flat_force`) over :meth:`flat_force_stroke`.  Kept as ``_s_flat_force``: residual
+        agents observe it (:func:`agents.residual.base_features`)."""
         left = self.flat_force_stroke(x, v1, delta_rate, lift, mass)
-        return self.energy_flat_force(x, v1, delta_rate, lift, mass, left)
+        self._s_flat_force = self.energy_flat_force(x, v1, delta_rate, lift, mass, left)
+        return self._s_flat_force
 
     def flat_force_stroke(self, x, v1, delta_rate, lift, mass):
         """The stroke the flat force is spread over, from the present stroke on (m).
@@ -330,7 +332,6 @@ class ForceTracking(DropTestController):
         m = self.unsprung_mass
         delta, delta_rate, v1, a2, lift, mass = self.estimates(x)
         flat = self.flat_force(x, v1, delta_rate, lift, mass)
-        self._s_flat_force = flat  # kept: residual agents observe it (agents.residual.base_features)
         target_delta = flat / self.tire_stiffness
         accel = -(self.omega**2) * (delta - target_delta) - 2.0 * self.zeta * self.omega * delta_rate
         desired = x["ground_force"] - m * G + m * accel
