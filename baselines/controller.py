@@ -23,12 +23,20 @@ config, **calibration) → Controller``; :class:`PolicyController` wraps any
 :func:`make_controller`.
 """
 
+import importlib
 from collections.abc import Callable
 
 import numpy as np
 
 #: ``{env name: {controller name: factory(config, **calibration) -> Controller}}``.
 CONTROLLERS: dict[str, dict[str, Callable]] = {"DropTest": {}, "Retraction": {}, "Actuator": {}}
+#: The module whose import registers each environment's classical controllers (imported on first lookup, so
+#: that ``make_controller`` works without the caller importing it, as ``agents.load(...).controller`` does).
+CONTROLLER_MODULES = {
+    "DropTest": "baselines.drop_test",
+    "Retraction": "baselines.retraction",
+    "Actuator": "baselines.actuator",
+}
 
 #: ``{algo: loader(env_name, config, **calibration) -> Controller}`` for controllers named ``agent:<algo>``.
 AGENT_LOADERS: dict[str, Callable] = {}
@@ -156,7 +164,14 @@ def controller_names(env_name: str) -> list[str]:
     one without it is offered for every environment.
     """
     agents = [algo for algo, loader in AGENT_LOADERS.items() if env_name in getattr(loader, "env_names", (env_name,))]
-    return list(CONTROLLERS.get(env_name, {})) + [AGENT_PREFIX + algo for algo in agents]
+    return list(_registered(env_name)) + [AGENT_PREFIX + algo for algo in agents]
+
+
+def _registered(env_name: str) -> dict:
+    """``CONTROLLERS[env_name]``, importing the module that registers them first (``{}`` for other names)."""
+    if env_name in CONTROLLER_MODULES:
+        importlib.import_module(CONTROLLER_MODULES[env_name])
+    return CONTROLLERS.get(env_name, {})
 
 
 def make_controller(env_name: str, name: str, config, **calibration) -> Controller:
@@ -166,9 +181,9 @@ def make_controller(env_name: str, name: str, config, **calibration) -> Controll
         if algo not in AGENT_LOADERS:
             raise KeyError(f"no agent loader for {name!r}; register one with register_agent({algo!r}, loader)")
         return AGENT_LOADERS[algo](env_name, config, **calibration)
-    table = CONTROLLERS.get(env_name)
-    if table is None or name not in table:
-        known = ", ".join(table or ())
+    table = _registered(env_name)
+    if name not in table:
+        known = ", ".join(table)
         raise KeyError(f"unknown controller {name!r} for {env_name!r}; known: {known}")
     return table[name](config, **calibration)
 

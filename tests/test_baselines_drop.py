@@ -34,6 +34,20 @@ def test_registry_has_every_drop_controller():
         assert isinstance(controller, Controller) and controller.name == name
 
 
+def test_controllers_resolve_without_importing_their_module():
+    """A fresh interpreter that imports only the registry (as ``agents.load(...).controller`` does) finds them."""
+    import subprocess
+    import sys
+
+    code = (
+        "from baselines.controller import controller_names, make_controller\n"
+        "from gear_env import presets\n"
+        "assert make_controller('DropTest', 'force_tracking', presets.F15_DROP_TEST).name == 'force_tracking'\n"
+        "assert {'pid', 'lqr'} <= set(controller_names('Retraction')) and 'pid' in controller_names('Actuator')\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_single_and_batched_give_the_same_actions(name):
     config = presets.F15_DROP_TEST
