@@ -192,10 +192,16 @@ class AgentPolicy:
             return self(adapt(obs) if adapt is not None else obs)
 
         if self.residual is not None:  # base controller + scale x the policy's correction
-            from agents.residual import ResidualController, make_base
+            from agents.residual import ResidualController, make_base, num_features
 
             base = make_base(self.env_name, self.residual, config, **calibration)
             features = bool(self.residual.get("features"))
+            expected = base.obs_dim + (num_features(base) if features else 0)
+            if int(np.prod(self.observation_space.shape)) != expected:  # e.g. trained when the base had fewer features
+                raise ValueError(
+                    f"policy observes {int(np.prod(self.observation_space.shape))} values, but {base.name} with "
+                    f"features={features} gives {expected}: it was trained against another version of the base"
+                )
             return ResidualController(base, self, self.residual["scale"], name or AGENT_PREFIX + self.algo,
                                       adapt=adapt, features=features, gate=self.residual.get("gate"),
                                       knob=self.residual.get("knob"))  # fmt: skip

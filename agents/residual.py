@@ -160,7 +160,7 @@ def zero_correction(model, log_std: float = -1.0) -> None:
 
 def num_features(base: Controller) -> int:
     """How many entries :func:`base_features` appends for ``base``."""
-    return 4 if hasattr(base, "_s_flat_force") or getattr(base, "name", "") == "force_tracking" else 1
+    return 4 if callable(getattr(base, "flat_force", None)) else 1  # force_tracking and the laws built on it
 
 
 def base_features(base: Controller, base_action: np.ndarray) -> np.ndarray:

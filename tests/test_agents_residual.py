@@ -343,3 +343,14 @@ def test_knob_training_env_acts_as_the_deployed_controller():
             deployed.reset_envs(dones)
     assert moved > 0.01  # the margin differs between members: the policy's output is used
     venv.close()
+
+
+def test_a_policy_trained_on_other_base_features_is_refused_with_a_clear_error(residual_run):
+    from gear_env import presets
+
+    out, _ = residual_run
+    policy = agents.load(out)
+    policy.meta["residual"] = {**policy.residual, "features": False}  # the base gives 8 values, the policy sees 12
+    config = presets.F15_DROP_TEST
+    with pytest.raises(ValueError, match="policy observes 12 values, but force_tracking with features=False gives 8"):
+        policy.controller(config, **agent_train._calibration(DROP, FAST_KWARGS, config))
