@@ -196,15 +196,16 @@ class AgentPolicy:
 
             base = make_base(self.env_name, self.residual, config, **calibration)
             features = bool(self.residual.get("features"))
-            expected = base.obs_dim + (num_features(base) if features else 0)
+            raw = self.residual.get("raw", True)
+            expected = (base.obs_dim if raw else 0) + (num_features(base) if features else 0)
             if int(np.prod(self.observation_space.shape)) != expected:  # e.g. trained when the base had fewer features
                 raise ValueError(
                     f"policy observes {int(np.prod(self.observation_space.shape))} values, but {base.name} with "
-                    f"features={features} gives {expected}: it was trained against another version of the base"
+                    f"features={features}, raw={raw} gives {expected}: trained against another version of the base"
                 )
             return ResidualController(base, self, self.residual["scale"], name or AGENT_PREFIX + self.algo,
                                       adapt=adapt, features=features, gate=self.residual.get("gate"),
-                                      knob=self.residual.get("knob"))  # fmt: skip
+                                      knob=self.residual.get("knob"), raw=raw)  # fmt: skip
         return PolicyController(
             config,
             policy,

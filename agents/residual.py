@@ -24,7 +24,8 @@ knows and a memoryless policy cannot (:func:`base_features`): the base's action 
 ``force_tracking`` and the laws built on it, its lift and sprung-mass estimates (latched from the
 accelerometer before contact and from the load once the strut carries it) and its flat-force target
 (from the sprung speed, which needs the tire load's rate).  The observation is then the raw one with
-these appended (``obs_dim + k``); :func:`agents.observation_adapter` applies to the raw part only.
+these appended (``obs_dim + k``); :func:`agents.observation_adapter` applies to the raw part only.  With
+``raw=False`` the policy sees the ``k`` features alone.
 """
 
 import copy
@@ -59,6 +60,7 @@ def residual_spec(
     gate: dict | None = None,
     zero_init: bool = False,
     knob: dict | None = None,
+    raw: bool = True,
 ) -> dict:
     """The ``train.json`` entry of a residual policy (JSON-able).
 
@@ -84,6 +86,10 @@ def residual_spec(
     ``gain = a + (b − a)·(c + 1)/2`` per member, ``c`` the clipped correction (:func:`knob_values`), and its
     action is the one executed.  A zero correction is the midpoint, so with the base's own value there it
     reproduces the base exactly.  ``scale`` and ``gate`` do not apply (there is no additive correction).
+
+    ``raw=False`` (with ``features``) shows the policy the base's features alone, not the raw observation: its
+    output then changes within a drop only as the base's estimates do, and gSDE's exploration becomes a
+    perturbation per drop rather than per step (for a knob that should be set by how hard the drop is).
     """
     scale = float(scale)
     if not 0.0 < scale <= 2.0:
@@ -102,6 +108,10 @@ def residual_spec(
         spec["gate"] = {k: float(v) for k, v in gate.items()}
     if zero_init:
         spec["zero_init"] = True
+    if not raw:
+        if not features:
+            raise ValueError("raw=False leaves the policy nothing to see without features=True")
+        spec["raw"] = False
     if knob:
         if set(knob) != {"name", "low", "high"} or not float(knob["low"]) < float(knob["high"]):
             raise ValueError(f"knob must be {{'name': gain, 'low': a, 'high': b}} with a < b, got {knob!r}")
@@ -223,6 +233,7 @@ class ResidualController(Controller):
         name: the leaderboard name (``agent:<algo>``).
         adapt: ``raw obs -> obs`` the policy was trained with (:func:`agents.observation_adapter`), or ``None``.
         features: append :func:`base_features` to the policy's observation.
+        raw: the policy sees the raw observation (``False``: the features alone, see :func:`residual_spec`).
         gate: the :func:`stroke_gate` of the correction, or ``None``.
         knob: the policy sets this gain of the base instead (:func:`residual_spec`), or ``None``.  The
             policy then acts first, on features of the base's state before it acts (and its last action).
@@ -238,8 +249,10 @@ class ResidualController(Controller):
         features: bool = False,
         gate=None,
         knob=None,
+        raw: bool = True,
     ):
         super().__init__(base.config)
+        self.raw = bool(raw)
         self.gate = dict(gate) if gate else None
         self.knob = dict(knob) if knob else None
         self.base = base
@@ -264,10 +277,11 @@ class ResidualController(Controller):
         self._s_last_action = np.zeros((n, self.act_dim))
 
     def _seen(self, obs, base_action):
+        features = base_features(self.base, base_action) if self.features else None
+        if not self.raw:
+            return features
         seen = np.asarray(self.adapt(obs) if self.adapt is not None else obs, dtype=np.float32)
-        if self.features:
-            seen = np.concatenate([seen, base_features(self.base, base_action)], axis=1)
-        return seen
+        return seen if features is None else np.concatenate([seen, features], axis=1)
 
     def _act(self, obs):
         if self.knob:
@@ -351,8 +365,10 @@ class ResidualVecEnv(_vec_env_wrapper()):
         gate=None,
         twin: BaseTwin | None = None,
         knob=None,
+        raw: bool = True,
     ):
         self.base = base
+        self.raw = bool(raw)
         self.twin = twin
         self.knob = dict(knob) if knob else None
         self.gate = dict(gate) if gate else None
@@ -367,8 +383,9 @@ class ResidualVecEnv(_vec_env_wrapper()):
 
             base.reset(1)
             k = num_features(base)
-            low = np.concatenate([space.low, np.full(k, -10.0, dtype=np.float32)])
-            high = np.concatenate([space.high, np.full(k, 10.0, dtype=np.float32)])
+            low, high = np.full(k, -10.0, dtype=np.float32), np.full(k, 10.0, dtype=np.float32)
+            if self.raw:
+                low, high = np.concatenate([space.low, low]), np.concatenate([space.high, high])
             space = spaces.Box(low, high, dtype=np.float32)
         super().__init__(venv, observation_space=space)
         self._base_action = None
@@ -382,7 +399,8 @@ class ResidualVecEnv(_vec_env_wrapper()):
         action = self._last_action if self.knob else base.act(obs)
         if not self.features:
             return obs, action
-        return np.concatenate([obs, base_features(base, action)], axis=1), action
+        features = base_features(base, action)
+        return (np.concatenate([obs, features], axis=1) if self.raw else features), action
 
     def _episodes(self, index):
         return [self.venv.env.core.configs[i] for i in index]

@@ -230,7 +230,7 @@ def make_vec_env(
             twin = BaseTwin(twin_env.core, make_base(env_name(env_id), residual, vec.config, **calibration))
         gate = residual.get("gate")
         venv = ResidualVecEnv(venv, base, residual["scale"], features=features, shaping=shaping, gate=gate, twin=twin,
-                              knob=residual.get("knob"))  # fmt: skip
+                              knob=residual.get("knob"), raw=residual.get("raw", True))  # fmt: skip
     return VecMonitor(venv)
 
 

@@ -315,27 +315,33 @@ def test_knob_sets_the_base_gain_and_its_midpoint_is_the_base():
         bad.act(np.zeros((1, 8)))
 
 
-def test_knob_training_env_acts_as_the_deployed_controller():
+@pytest.mark.parametrize("raw", [True, False])
+def test_knob_training_env_acts_as_the_deployed_controller(raw):
     """The training wrapper and the benchmark controller give a knob policy the same observations (features of
-    the base's state before it acts, and its last action) and execute the same actions, across autoresets."""
+    the base's state before it acts, and its last action; with ``raw`` the raw observation before them) and
+    execute the same actions, across autoresets."""
     n, kwargs = 3, dict(FAST_KWARGS, max_episode_steps=60)
-    spec = residual_spec("force_tracking", 0.1, features=True, knob=MARGIN_KNOB)
+    spec = residual_spec("force_tracking", 0.1, features=True, knob=MARGIN_KNOB, raw=raw)
+    assert spec.get("raw", True) is raw
 
-    def policy(seen):  # depends on the stroke and on every feature
-        return np.tanh(3.0 * seen[:, :1] - seen[:, 8:9] + 2.0 * seen[:, 9:10] + seen[:, 10:11] - 0.3 * seen[:, 11:12])
+    def policy(seen):  # depends on every feature (and on the stroke, when seen)
+        f = seen[:, -4:]
+        stroke = seen[:, :1] if raw else 0.0
+        return np.tanh(3.0 * stroke - f[:, :1] + 2.0 * f[:, 1:2] + f[:, 2:3] - 0.3 * f[:, 3:4])
 
     venv = agent_train.make_vec_env(DROP, n, kwargs, record_metrics=True, residual=spec)
+    assert venv.observation_space.shape == ((8 if raw else 0) + 4,)
     venv.seed(5)
     obs = venv.reset()
     config = venv.venv.unwrapped.env.config
     base = make_base("DropTest", spec, config, **agent_train._calibration(DROP, kwargs, config))
-    deployed = ResidualController(base, policy, 0.1, "knob", features=True, knob=spec["knob"])
+    deployed = ResidualController(base, policy, 0.1, "knob", features=True, knob=spec["knob"], raw=raw)
     deployed.reset(n)
     moved = 0.0
     for _ in range(150):  # several autoresets per member
-        seen = deployed._seen(obs[:, :8], deployed._s_last_action)
-        np.testing.assert_array_equal(obs, seen)
-        action = deployed.act(obs[:, :8])
+        raw_obs = venv.venv._raw_obs
+        np.testing.assert_array_equal(obs, deployed._seen(raw_obs, deployed._s_last_action))
+        action = deployed.act(raw_obs)
         obs, _, dones, infos = venv.step(policy(obs).astype(np.float32))
         np.testing.assert_array_equal(np.array([i["base_action"] for i in infos]), action)
         moved = max(moved, float(np.ptp(base.margin)))
@@ -345,6 +351,11 @@ def test_knob_training_env_acts_as_the_deployed_controller():
     venv.close()
 
 
+def test_raw_false_needs_features():
+    with pytest.raises(ValueError, match="raw=False"):
+        residual_spec("force_tracking", 0.1, knob=MARGIN_KNOB, raw=False)
+
+
 def test_a_policy_trained_on_other_base_features_is_refused_with_a_clear_error(residual_run):
     from gear_env import presets
 
@@ -352,5 +363,7 @@ def test_a_policy_trained_on_other_base_features_is_refused_with_a_clear_error(r
     policy = agents.load(out)
     policy.meta["residual"] = {**policy.residual, "features": False}  # the base gives 8 values, the policy sees 12
     config = presets.F15_DROP_TEST
-    with pytest.raises(ValueError, match="policy observes 12 values, but force_tracking with features=False gives 8"):
+    with pytest.raises(
+        ValueError, match="observes 12 values, but force_tracking with features=False, raw=True gives 8"
+    ):
         policy.controller(config, **agent_train._calibration(DROP, FAST_KWARGS, config))
