@@ -200,10 +200,12 @@ class ForceTracking(DropTestController):
 
     After the first compression (stroke rate negative) it damps the rebound toward the static load.
 
-    Gains: ``ω = 200 rad/s`` (about twice the wheel-hop frequency), ``ζ = 0.7`` and the stroke
-    ``margin = 5 %`` were chosen by a grid on the **nominal** drop only (ω 40–200, ζ 0.7–1.5,
-    margin 1–6 %: the smallest peak ground force that does not bottom; a smaller margin bottoms,
-    the end of the stroke being gas-limited); the PI gains are small (``K_p = 0.2``,
+    Gains: ``ω = 200 rad/s`` (about twice the wheel-hop frequency) and ``ζ = 0.7`` were chosen by a
+    grid on the **nominal** drop only (ω 40–200, ζ 0.7–1.5: the smallest peak ground force that does
+    not bottom).  The stroke ``margin = 5 %`` is a reserve: the nominal drop stays clear of the stop
+    down to a 3.6 % margin (peak 2.369 W, against 2.386 W at 5 %), so 5 % keeps 1.4 % of the stroke
+    for what the design model does not see (measured on the Monte-Carlo suite: 3.5 % of the drops
+    bottom at 5 %, 7.7 % at 4 %).  The PI gains are small (``K_p = 0.2``,
     ``K_i = 20 /s``) so that the correction is far slower than the inversion and only removes bias,
     with anti-windup (it sees only forces the orifice could make).
     """
