@@ -76,6 +76,18 @@ def test_yaml_covers_every_registered_id_with_valid_keys(algo):
     assert table[DROP]["gamma"] >= 0.999
 
 
+@pytest.mark.parametrize("path", sorted(agent_train.HYPERPARAMS_DIR.glob("residual_*.yml")), ids=lambda p: p.stem)
+def test_residual_yaml_entries_are_valid_for_their_algorithm(path):
+    """The residual files (this trainer's, not rl-zoo3's: their ``residual`` key) prepare into keyword arguments
+    their algorithm accepts and a valid residual spec."""
+    algo = path.stem.rsplit("_", 1)[1]
+    accepted = set(inspect.signature(agents.algo_class(algo).__init__).parameters)
+    for env_id, entry in yaml.safe_load(path.read_text()).items():
+        setup = agent_train.prepare(env_id, algo, entry)  # builds the spec with agents.residual.residual_spec
+        assert set(setup.model_kwargs) <= accepted, set(setup.model_kwargs) - accepted
+        assert setup.residual and setup.residual["base"], env_id
+
+
 # Training ---------------------------------------------------------------------------------------------------
 
 
