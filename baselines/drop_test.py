@@ -214,6 +214,7 @@ class ForceTracking(DropTestController):
     omega = 200.0
     zeta = 0.7
     margin = 0.05
+    margin_slope = 0.0
     kp = 0.2
     ki = 20.0
     lead_gain = 1.0
@@ -287,7 +288,7 @@ class ForceTracking(DropTestController):
         the preload need not be known.
         """
         stroke = x["stroke"]
-        full = np.maximum((1.0 - self.margin) * self.max_stroke - stroke, 1e-3)
+        full = np.maximum((1.0 - self.stroke_margin()) * self.max_stroke - stroke, 1e-3)
         # The nominal gas law's ratio carries the measured force along (the preload cancels).
         gas = functools.partial(
             st.gas_force,
@@ -308,6 +309,17 @@ class ForceTracking(DropTestController):
             ok = reachable(mid)
             lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
         return np.where(reachable(full), full, lo)
+
+    def stroke_margin(self):
+        """The stroke margin of this step: ``margin``, or with ``margin_slope`` (a gain schedule, off by default)
+        ``clip(margin + margin_slope·(F/W − 2), 0, 0.1)`` once there is a flat-force target ``F`` (last
+        step's), so that the harder drop keeps more stroke in reserve.  Not used by the benchmark's law: the
+        README's research log fits one to Monte-Carlo drops as a reference for the learned margins."""
+        if not np.any(self.margin_slope):
+            return self.margin
+        weight = (self.sprung_mass + self.unsprung_mass) * G
+        scheduled = np.clip(self.margin + self.margin_slope * (self._s_flat_force / weight - 2.0), 0.0, 0.1)
+        return np.where(self._s_flat_force > 0.0, scheduled, self.margin)
 
     def energy_flat_force(self, x, v1, delta_rate, lift, mass, left):
         """The flat ground force that absorbs the energy over the stroke ``left`` (N).

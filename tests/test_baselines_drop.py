@@ -254,3 +254,18 @@ def test_gas_limited_stroke_lowers_the_peak_only_where_the_gas_spring_limits():
     assert peak(ForceTracking, nominal)[0] == pytest.approx(peak(WholeStroke, nominal)[0], rel=1e-9)
     (gas_limited, bottomed), (whole, _) = peak(ForceTracking, limit), peak(WholeStroke, limit)
     assert gas_limited <= 0.97 * whole and not bottomed
+
+
+def test_margin_schedule_follows_its_formula_and_is_off_by_default():
+    """``stroke_margin``: ``clip(margin + margin_slope·(F/W − 2), 0, 0.1)`` once there is a flat-force target
+    ``F``, the plain margin before it and whenever ``margin_slope`` is 0 (the benchmark's law)."""
+    config = presets.F15_DROP_TEST
+    law = make_controller("DropTest", "force_tracking", config, margin=0.03, margin_slope=0.05)
+    law.reset(5)
+    weight = (law.sprung_mass + law.unsprung_mass) * 9.80665
+    law._s_flat_force = np.array([0.0, 2.0, 2.4, 5.0, 1.0]) * weight
+    np.testing.assert_allclose(law.stroke_margin(), [0.03, 0.03, 0.05, 0.1, 0.0], atol=1e-12)
+    plain = make_controller("DropTest", "force_tracking", config)
+    plain.reset(5)
+    plain._s_flat_force = law._s_flat_force.copy()
+    assert plain.margin_slope == 0.0 and plain.stroke_margin() == 0.05
