@@ -205,7 +205,8 @@ class ForceTracking(DropTestController):
     not bottom).  The stroke ``margin = 5 %`` is a reserve: the nominal drop stays clear of the stop
     down to a 3.6 % margin (peak 2.369 W, against 2.386 W at 5 %), so 5 % keeps 1.4 % of the stroke
     for what the design model does not see (measured on the Monte-Carlo suite: 3.5 % of the drops
-    bottom at 5 %, 7.7 % at 4 %).  The PI gains are small (``K_p = 0.2``,
+    bottom at 5 %, 7.7 % at 4 %); ``margin_slope`` (0, off) would schedule it (:meth:`stroke_margin`).
+    The PI gains are small (``K_p = 0.2``,
     ``K_i = 20 /s``) so that the correction is far slower than the inversion and only removes bias,
     with anti-windup (it sees only forces the orifice could make).
     """

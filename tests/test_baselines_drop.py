@@ -13,6 +13,7 @@ from baselines import benchmark  # noqa: E402
 from baselines.controller import CONTROLLERS, Controller, make_controller, rollout  # noqa: E402
 from gear_env import presets  # noqa: E402
 from gear_env.envs.drop_test import DropTestVectorEnv, observation_scales  # noqa: E402
+from gear_env.units import STANDARD_GRAVITY  # noqa: E402
 
 NAMES = ("passive", "metering_pin", "force_tracking", "skyhook", "lqr")
 RANGES = benchmark.MONTE_CARLO_RANGES
@@ -262,7 +263,7 @@ def test_margin_schedule_follows_its_formula_and_is_off_by_default():
     config = presets.F15_DROP_TEST
     law = make_controller("DropTest", "force_tracking", config, margin=0.03, margin_slope=0.05)
     law.reset(5)
-    weight = (law.sprung_mass + law.unsprung_mass) * 9.80665
+    weight = (law.sprung_mass + law.unsprung_mass) * STANDARD_GRAVITY
     law._s_flat_force = np.array([0.0, 2.0, 2.4, 5.0, 1.0]) * weight
     np.testing.assert_allclose(law.stroke_margin(), [0.03, 0.03, 0.05, 0.1, 0.0], atol=1e-12)
     plain = make_controller("DropTest", "force_tracking", config)
