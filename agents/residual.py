@@ -33,7 +33,6 @@ import copy
 import numpy as np
 
 from baselines.controller import Controller, make_controller
-from gear_env.units import STANDARD_GRAVITY
 
 __all__ = [
     "BaseTwin",
@@ -179,7 +178,7 @@ def base_features(base: Controller, base_action: np.ndarray) -> np.ndarray:
     the drop is, from its energy and the stroke left), all order one."""
     columns = [np.asarray(base_action, dtype=np.float64).reshape(len(base_action), -1)[:, :1]]
     if num_features(base) == 4:
-        weight = (base.sprung_mass + base.unsprung_mass) * STANDARD_GRAVITY
+        weight = base.config.drop.weight
         columns.append(np.nan_to_num(base._s_lift, nan=0.0)[:, None])
         columns.append((base._s_mass / base.sprung_mass - 1.0)[:, None])
         columns.append((base._s_flat_force / weight)[:, None])

@@ -318,8 +318,8 @@ class ForceTracking(DropTestController):
         README's research log fits one to Monte-Carlo drops as a reference for the learned margins."""
         if not np.any(self.margin_slope):
             return self.margin
-        weight = (self.sprung_mass + self.unsprung_mass) * G
-        scheduled = np.clip(self.margin + self.margin_slope * (self._s_flat_force / weight - 2.0), 0.0, 0.1)
+        flat_w = self._s_flat_force / self.config.drop.weight
+        scheduled = np.clip(self.margin + self.margin_slope * (flat_w - 2.0), 0.0, 0.1)
         return np.where(self._s_flat_force > 0.0, scheduled, self.margin)
 
     def energy_flat_force(self, x, v1, delta_rate, lift, mass, left):
