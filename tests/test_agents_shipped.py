@@ -35,9 +35,12 @@ def test_shipped_policies_are_small_and_documented():
         meta = json.loads((path / "train.json").read_text())
         assert meta["residual"]["base"] and 0 < meta["residual"]["scale"] <= 1
         assert meta["wall_time_s"] < 20 * 60, f"{name}: trained in {meta['wall_time_s']:.0f} s"
-        # The README's reproduction recipe: the recorded command, with the recorded seed and steps.
+        # The README's reproduction recipe: the recorded command, with the recorded seed and requested steps (a run
+        # ends on a whole rollout, so it may take a few more: DropTest's 160,000 end at 165,600).
         assert meta["command"].startswith("python -m agents.train") and f"--seed {meta['seed']} " in meta["command"]
-        assert f"--timesteps {meta.get('run_num_timesteps') or meta['num_timesteps']} " in meta["command"]
+        assert f"--timesteps {meta['timesteps']} " in meta["command"]
+        run_steps = meta.get("run_num_timesteps") or meta["num_timesteps"]  # the whole run's, for a best/ model
+        assert meta["timesteps"] <= run_steps and meta["num_timesteps"] <= run_steps
 
 
 @pytest.mark.parametrize("name", sorted(SHIPPED))
