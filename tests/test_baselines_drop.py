@@ -10,7 +10,7 @@ pytest.importorskip("scipy")
 pytest.importorskip("tqdm")
 
 from baselines import benchmark  # noqa: E402
-from baselines.controller import CONTROLLERS, Controller, make_controller, rollout  # noqa: E402
+from baselines.controller import CONTROLLERS, Controller, controller_names, make_controller, rollout  # noqa: E402
 from gear_env import presets  # noqa: E402
 from gear_env.envs.drop_test import DropTestVectorEnv, observation_scales  # noqa: E402
 from gear_env.units import STANDARD_GRAVITY  # noqa: E402
@@ -92,6 +92,8 @@ def test_unknown_controller_and_agent_hook():
 
 def test_results_schema(report):
     out, rows = report
+    # The classical controllers, and the shipped DropTest policies (with the RL extra) with their targets.
+    shipped = set(benchmark._register_shipped_agents()) & set(controller_names("DropTest"))
     keys = {
         "env",
         "suite",
@@ -105,7 +107,10 @@ def test_results_schema(report):
     }
     suites = {"nominal", "far25_limit", "far25_reserve", "monte_carlo"}
     assert {s for s, _ in rows} == suites
-    assert {c for _, c in rows} == set(CONTROLLERS["DropTest"])
+    assert {c for _, c in rows} == set(CONTROLLERS["DropTest"]) | shipped
+    report = (out / "results.md").read_text()
+    for name in shipped:
+        assert f"DropTest: {name}: Monte-Carlo mean >= 20% below the best fixed orifice" in report
     for row in rows.values():
         assert keys <= set(row)
         assert row["env"] == "DropTest"

@@ -1,8 +1,9 @@
 # Residual SAC in knob mode (agents.residual): the margin-knob runs of the README's research log ("Agents").
 #   python -m agents.train --env gear_env/DropTest-v0 --algo sac --conf-file agents/hyperparams/residual_knob_sac.yml \
 #       --seed 0 --eval-freq 10000 --eval-size 1000 --eval-suites nominal,monte_carlo
-# Its models pass the DropTest targets by 0.1-0.3 %, but what they learn is a near-constant margin of 4-4.5 %,
-# which the law with that margin fixed matches; nothing from here is shipped (README).
+# Seed 0's best/ model (90k steps) is the shipped `agent:sac` (agents/policies/DropTest_sac): it passes the
+# DropTest targets by 0.08 %, and what it learned is a near-constant 4.5 % margin, which the law with that margin
+# fixed matches (README, "Shipped policy: agent:sac for DropTest").
 # The policy sets force_tracking's stroke margin each step, between 0 and 10 % of the stroke (a zero output is the
 # law's own 5 %, so `zero_init` starts training from force_tracking exactly); it sees the raw observation and the
 # law's features (last action, lift and mass estimates, flat-force target).  The reward is the difference from the
