@@ -108,9 +108,9 @@ def test_results_schema(report):
     suites = {"nominal", "far25_limit", "far25_reserve", "monte_carlo"}
     assert {s for s, _ in rows} == suites
     assert {c for _, c in rows} == set(CONTROLLERS["DropTest"]) | shipped
-    report = (out / "results.md").read_text()
+    results_md = (out / "results.md").read_text()
     for name in shipped:
-        assert f"DropTest: {name}: Monte-Carlo mean >= 20% below the best fixed orifice" in report
+        assert f"DropTest: {name}: Monte-Carlo mean >= 20% below the best fixed orifice" in results_md
     for row in rows.values():
         assert keys <= set(row)
         assert row["env"] == "DropTest"
