@@ -197,11 +197,12 @@ class AgentPolicy:
             base = make_base(self.env_name, self.residual, config, **calibration)
             features = bool(self.residual.get("features"))
             raw = self.residual.get("raw", True)
+            observed = int(np.prod(self.observation_space.shape))
             expected = (base.obs_dim if raw else 0) + (num_features(base) if features else 0)
-            if int(np.prod(self.observation_space.shape)) != expected:  # e.g. trained when the base had fewer features
+            if observed != expected:  # e.g. trained when the base had fewer features
                 raise ValueError(
-                    f"policy observes {int(np.prod(self.observation_space.shape))} values, but {base.name} with "
-                    f"features={features}, raw={raw} gives {expected}: trained against another version of the base"
+                    f"policy observes {observed} values, but {base.name} with features={features}, raw={raw} "
+                    f"gives {expected}: trained against another version of the base"
                 )
             return ResidualController(base, self, self.residual["scale"], name or AGENT_PREFIX + self.algo,
                                       adapt=adapt, features=features, gate=self.residual.get("gate"),
