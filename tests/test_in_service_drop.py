@@ -408,16 +408,22 @@ def test_in_service_drop_figures():
     assert run["wheel_speed"][-1] * 0.27 == pytest.approx(60.0 - run["fore_aft_rate"][-1], rel=1e-3)
 
 
+def _rk4_amplification(z):
+    return 1.0 + z + z**2 / 2.0 + z**3 / 6.0 + z**4 / 24.0
+
+
 @pytest.mark.parametrize("config", [IN_SERVICE, presets.IN_SERVICE_FAR25_RESERVE_DROP], ids=["seed", "far25-reserve"])
-def test_stiffness_rate_bounds_the_jacobian_along_an_in_service_drop(config):
-    """The sub-step bound covers the fastest eigenvalue of the derivative kernel (central differences), with the
-    slip (about 4,000 1/s at the peak), fore-aft and bearing terms; so RK4 stays inside its stability region."""
+def test_stiffness_rate_keeps_rk4_stable_along_an_in_service_drop(config):
+    """At the longest sub-step the bound allows, ``h = 1/rate``, RK4 is stable on every decaying eigenvalue of the
+    derivative kernel (central differences): the oscillatory ones inside ``|λ·h| < 1``, the real relaxations (the
+    slip, about 4,000 1/s at the peak, and the bearings) inside ``1/RELAXATION_WEIGHT`` = 2 where RK4 still decays
+    them monotonically."""
     params = dp.pack_drop(config)
     command = np.array([config.strut.orifice_area])
     start = dp.drop_initial_state(config, command[0])[None]
     states = integrate.trajectory(integrate.DROP_TEST, start, params[None], command[None], 1e-3, 5e-4, 1500)[:, 0]
     size = len(dp.DROP_STATE)
-    worst = 0.0
+    worst_real = worst_complex = worst_amplification = 0.0
     for y in states[::10]:
         jacobian = np.empty((size, size))
         for j in range(size):
@@ -428,10 +434,17 @@ def test_stiffness_rate_bounds_the_jacobian_along_an_in_service_drop(config):
             dp.drop_derivatives(up, params, command, f_up)
             dp.drop_derivatives(down, params, command, f_down)
             jacobian[:, j] = (f_up - f_down) / (2.0 * h)
-        fastest = np.max(np.abs(np.linalg.eigvals(jacobian)))
-        worst = max(worst, fastest / dp.drop_stiffness_rate(y, params, command))
-    assert worst < 1.0
-    assert worst > 0.5  # and not grossly above it: sub-steps cost time
+        z = np.linalg.eigvals(jacobian) / dp.drop_stiffness_rate(y, params, command)
+        decaying = z[z.real < 0.0]
+        real = np.abs(decaying.imag) <= 1e-6 * np.abs(decaying)
+        worst_real = max(worst_real, np.max(np.abs(decaying[real]), initial=0.0))
+        worst_complex = max(worst_complex, np.max(np.abs(decaying[~real]), initial=0.0))
+        worst_amplification = max(worst_amplification, np.max(np.abs(_rk4_amplification(decaying))))
+        assert np.all(_rk4_amplification(decaying[real].real) >= 0.0)  # monotone decay of the relaxations
+    assert worst_amplification <= 1.0
+    assert worst_complex < 1.0
+    assert worst_real < 1.0 / dp.RELAXATION_WEIGHT
+    assert worst_real > 0.5 / dp.RELAXATION_WEIGHT  # and not grossly above it: sub-steps cost time
 
 
 def test_spin_up_time_counts_from_touchdown():

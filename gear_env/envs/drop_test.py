@@ -277,12 +277,11 @@ def _update_members(
     and ``record`` beyond v0's (the in-service wheel speed, temperature, drag
     and fore-aft series) are written where the arrays have them.
     """
-    n, size = state.shape
+    n = state.shape[0]
     chunks = min(n, 64)
     failures = 0
     # Chunks so that each thread allocates its scratch once, not once per member.
     for chunk in numba.prange(chunks):
-        deriv = np.empty(size)
         values = np.empty(obs.shape[1])
         for i in range(chunk * n // chunks, (chunk + 1) * n // chunks):
             failures += _update_one(
@@ -302,7 +301,6 @@ def _update_members(
                 active,
                 fresh,
                 bad,
-                deriv,
                 values,
                 low,
                 high,
@@ -329,7 +327,6 @@ def _update_one(
     active,
     fresh,
     bad,
-    deriv,
     values,
     low,
     high,
@@ -346,7 +343,6 @@ def _update_one(
     stroke, rate, gas, hydraulic, friction, stop, ground, drag, ground_speed = dp.drop_loads(y, p, u)
     strut = gas + hydraulic + friction + stop
     area = dp.valve_area(y, p, u)
-    dp.drop_derivatives(y, p, u, deriv)
     weight = member[i, _WEIGHT]
     gain = 0.0
     if fresh:
@@ -417,7 +413,7 @@ def _update_one(
     values[3] = strut / w0
     values[4] = ground / w0
     values[5] = 2.0 * (area - lo) / (hi - lo) - 1.0
-    values[6] = 1.0 - deriv[dp.V1] / scales[_G]
+    values[6] = 1.0 - dp.sprung_acceleration(strut, p) / scales[_G]
     values[7] = member[i, _PEAK] / w0
     if obs.shape[1] > 8:  # the wheel's rim speed over the forward speed
         forward = p[dp.HORIZONTAL_SPEED]

@@ -173,6 +173,12 @@ def drop_forces(state, params, command):
 
 
 @inline_kernel
+def sprung_acceleration(strut_force, params):
+    """``z̈1 = g − (L + F_strut)/M`` (m/s², downward): the sprung mass's equation of motion."""
+    return params[..., GRAVITY] - (params[..., LIFT_FORCE] + strut_force) / params[..., SPRUNG_MASS]
+
+
+@inline_kernel
 def drop_derivatives(state, params, command, out):
     """Write ``d(state)/dt`` of the drop test into ``out`` (same shape as ``state``)."""
     stroke, stroke_rate, gas, hydraulic, friction, stop, tire, drag, ground_speed = drop_loads(state, params, command)
@@ -180,7 +186,7 @@ def drop_derivatives(state, params, command, out):
     g = params[..., GRAVITY]
     wheel = params[..., UNSPRUNG_MASS]
     out[..., Z1] = state[..., V1]
-    out[..., V1] = g - (params[..., LIFT_FORCE] + strut) / params[..., SPRUNG_MASS]
+    out[..., V1] = sprung_acceleration(strut, params)
     out[..., Z2] = state[..., V2]
     out[..., V2] = g + (strut - tire) / wheel
     tau = params[..., st.VALVE_TIME_CONSTANT]
@@ -210,13 +216,20 @@ def drop_derivatives(state, params, command, out):
     out[..., DRAG_WORK] = drag * params[..., HORIZONTAL_SPEED]
 
 
+#: Weight of the spin-up's slip and bearing-friction modes in :func:`drop_stiffness_rate`.  Both are
+#: first-order relaxations (real eigenvalues), where RK4 is stable up to ``|λ·h| = 2.785`` and at
+#: ``|λ·h| = 2`` still decays them monotonically (amplification 1/3): they get twice the integrator's
+#: ``|λ·h| = 1`` budget (``STABLE_RATE_STEP``) of the oscillatory modes.  The accuracy is the Radau test's.
+RELAXATION_WEIGHT = 0.5
+
+
 @kernel
 def spin_up_stiffness_rate(stroke, deflection, deflection_rate, fore_aft_rate, params):
     """Bound (1/s) on the spin-up's fast modes with a forward speed, see :func:`drop_stiffness_rate`.
 
-    The tire's slip on the wheel and the axle ``μ_max·F_tire·(R²/I_w + 1/m)/(σ_0·max(u, 0.1))``,
-    the fore-aft mode ``c_x/m + √(k_x/m)``, and the bearings' viscous friction at its largest load
-    ``μ_b·(|N_u| + |N_l|)/(v_c·m_r)`` (dual model).
+    The fore-aft mode ``c_x/m + √(k_x/m)``, plus :data:`RELAXATION_WEIGHT` times the two first-order
+    relaxations: the tire's slip on the wheel and the axle ``μ_max·F_tire·(R²/I_w + 1/m)/(σ_0·max(u, 0.1))``
+    and the bearings' viscous friction at its largest load ``μ_b·(|N_u| + |N_l|)/(v_c·m_r)`` (dual model).
     """
     mass = params[..., SPRUNG_MASS]
     wheel = params[..., UNSPRUNG_MASS]
@@ -236,7 +249,7 @@ def spin_up_stiffness_rate(stroke, deflection, deflection_rate, fore_aft_rate, p
         * (np.abs(upper) + np.abs(lower))
         / (params[..., st.FRICTION_CUTOFF_SPEED] * reduced)
     )
-    return slip + fore_aft + bearing
+    return fore_aft + RELAXATION_WEIGHT * (slip + bearing)
 
 
 _spin_up_rate_if_moving = lazy_select(spin_up_stiffness_rate, zero)
@@ -253,7 +266,8 @@ def drop_stiffness_rate(state, params, command):
     ``μ_max·F_tire·(R²/I_w + 1/m)/(σ_0·max(u, 0.1))`` (about 3,000 1/s at the peak
     of an in-service drop; the slope of ``tanh`` bounded by 1), the fore-aft mode
     ``c_x/m + √(k_x/m)``, and the bearings' viscous friction at its largest load
-    ``μ_b·(|N_u| + |N_l|)/(v_c·m_r)`` (dual model).  Each is exactly 0.0 at the v0 defaults.
+    ``μ_b·(|N_u| + |N_l|)/(v_c·m_r)`` (dual model); the slip and the bearings, real
+    relaxations, count at :data:`RELAXATION_WEIGHT`.  Each is exactly 0.0 at the v0 defaults.
     """
     mass = params[..., SPRUNG_MASS]
     wheel = params[..., UNSPRUNG_MASS]
