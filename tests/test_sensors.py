@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from gear_env.envs.sensors import SensorBank, SensorModel, read_sensors, splitmix64, standard_normal
+from gear_env.envs.sensors import SensorBank, SensorModel, read_sensors, splitmix64, standard_normal_pair
 
 
 def test_splitmix64_matches_the_published_sequence():
@@ -15,12 +15,16 @@ def test_splitmix64_matches_the_published_sequence():
 
 def test_noise_is_standard_normal_and_white():
     key = np.uint64(123456789)
-    z = np.array([standard_normal(key, np.uint64(c)) for c in range(200_000)])
+    pairs = np.array([standard_normal_pair(key, np.uint64(c)) for c in range(100_000)])
+    z = pairs.reshape(-1)  # the order the channels take them in
     assert abs(z.mean()) < 4.0 / np.sqrt(z.size)
     assert z.std() == pytest.approx(1.0, rel=0.01)
     assert np.mean(np.abs(z) > 1.96) == pytest.approx(0.05, abs=0.003)
     assert abs(np.corrcoef(z[:-1], z[1:])[0, 1]) < 0.01
-    other = np.array([standard_normal(np.uint64(987654321), np.uint64(c)) for c in range(20_000)])
+    # The pair's two values are independent: uncorrelated, and so are their squares (not so for a shared draw).
+    assert abs(np.corrcoef(pairs[:, 0], pairs[:, 1])[0, 1]) < 0.01
+    assert abs(np.corrcoef(pairs[:, 0] ** 2, pairs[:, 1] ** 2)[0, 1]) < 0.02
+    other = np.array([standard_normal_pair(np.uint64(987654321), np.uint64(c)) for c in range(10_000)]).reshape(-1)
     assert abs(np.corrcoef(z[:20_000], other)[0, 1]) < 0.03
 
 
@@ -65,6 +69,14 @@ def test_noise_has_its_sigma_per_channel_and_the_same_seed_gives_the_same_episod
     np.testing.assert_array_equal(again, shown)
     other, _ = _readings(model, 8, [[0.5, 0.5]] * 4000)
     assert not np.array_equal(other, shown)
+
+
+def test_channels_sharing_a_pair_are_independent_with_their_own_sigma():
+    model = SensorModel((0.02, 0.05, 0.01), (0.0, 0.0, 0.0), delay=0)
+    shown, _ = _readings(model, 3, [[0.0, 0.0, 0.0]] * 20_000)
+    np.testing.assert_allclose(shown.std(axis=0), [0.02, 0.05, 0.01], rtol=0.03)
+    correlation = np.corrcoef(shown.T)
+    assert np.all(np.abs(correlation[np.triu_indices(3, 1)]) < 0.03)
 
 
 def test_scaled_and_ideal_models():

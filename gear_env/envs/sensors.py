@@ -14,8 +14,10 @@ member's ``np_random`` at reset (the bias, and a 64-bit key), so the same seed
 gives the same episode, and a member of a vector environment the same readings
 as a single environment seeded alike.  The step's noise is then a pure
 function of (key, step, channel): the SplitMix64 sequence (Steele, Lea and
-Flood, *Fast splittable pseudorandom number generators*, OOPSLA 2014) at that
-counter, turned normal by Box–Muller.  That is written here rather than taken
+Flood, *Fast splittable pseudorandom number generators*, OOPSLA 2014) at a
+counter of (step, channel pair), turned normal by Box–Muller, whose two
+independent outputs (cosine and sine) serve the pair's two channels (half the
+logarithms and roots of one draw per channel).  That is written here rather than taken
 from NumPy because a compiled per-member kernel must draw it for thousands of
 members a step; one ``Generator`` call per member per step would cost more than
 the physics.
@@ -130,13 +132,18 @@ def splitmix64(counter):
 
 
 @kernel
-def standard_normal(key, counter):
-    """A standard normal value, a pure function of ``(key, counter)`` (both uint64): Box–Muller on two draws."""
+def standard_normal_pair(key, counter):
+    """Two independent standard normal values, a pure function of ``(key, counter)`` (both uint64).
+
+    Box–Muller on two SplitMix64 draws: ``√(−2·ln u1)·(cos 2πu2, sin 2πu2)``.
+    """
     first = splitmix64(key + (np.uint64(2) * counter + np.uint64(1)) * _GAMMA)
     second = splitmix64(key + (np.uint64(2) * counter + np.uint64(2)) * _GAMMA)
     u1 = ((first >> np.uint64(11)) + np.uint64(1)) * _TO_UNIT  # (0, 1]: the logarithm stays finite
     u2 = (second >> np.uint64(11)) * _TO_UNIT
-    return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+    radius = math.sqrt(-2.0 * math.log(u1))
+    angle = 2.0 * math.pi * u2
+    return radius * math.cos(angle), radius * math.sin(angle)
 
 
 @kernel
@@ -144,6 +151,8 @@ def read_sensors(values, i, step, key, bias, history, noise):
     """Turn member ``i``'s true readings ``values`` (scaled) into what its sensors show, in place.
 
     ``step`` counts from the member's reset (0 there: the delay line is filled with the first reading).
+    Channels ``2j`` and ``2j + 1`` take the two values of :func:`standard_normal_pair` at the counter
+    ``step·⌈channels/2⌉ + j``.
     """
     channels = values.shape[0]
     slots = history.shape[1]
@@ -155,9 +164,12 @@ def read_sensors(values, i, step, key, bias, history, noise):
         for k in range(channels):
             history[i, step % slots, k] = values[k]
     late = (step + 1) % slots  # the oldest slot: written ``slots − 1`` steps ago (or at the reset)
-    base = np.uint64(step) * np.uint64(channels)
+    base = np.uint64(step) * np.uint64((channels + 1) // 2)
+    even = odd = 0.0
     for k in range(channels):
+        if k % 2 == 0 and (noise[k] > 0.0 or (k + 1 < channels and noise[k + 1] > 0.0)):
+            even, odd = standard_normal_pair(key[i], base + np.uint64(k // 2))
         shown = history[i, late, k] + bias[i, k]
         if noise[k] > 0.0:
-            shown += noise[k] * standard_normal(key[i], base + np.uint64(k))
+            shown += noise[k] * (even if k % 2 == 0 else odd)
         values[k] = shown
