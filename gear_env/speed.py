@@ -38,7 +38,8 @@ timing, and the loop a user writes, resetting when an episode ends (one
 reset per 200 steps, inside the timing).  Every ratio (``× Pendulum-v1``, the
 targets) divides a figure of this run by that reference of this run:
 absolute rates move from machine to machine and with the load, ratios much
-less.  :data:`TARGETS` are issue 18's, printed as pass/fail lines.
+less.  :data:`TARGETS` are issue 18's and :data:`VERSION_TARGETS` issue 14's (the in-service drop's
+vector rate against the laboratory drop's), printed as pass/fail lines.
 
 Why the batch is not hundreds of times faster per drop than a single drop:
 the single drop runs in the same compiled integrator as the batch (that is
@@ -271,32 +272,32 @@ TARGETS = (
 )
 
 
+#: Issue 14's target between versions: ``(figure, reference, minimum ratio)``, both measured in the same run.
+VERSION_TARGETS = (("droptest_v1_vector_env_steps_per_s_n4096", "vector_env_steps_per_s_n4096", 0.5),)
+
+
 def check_targets(environments: dict) -> list:
-    """Each measured target of :data:`TARGETS` for every registered id: ``{figure, reference, ratio, minimum, passed}``.
+    """Each measured target of :data:`TARGETS` for every registered id, then of :data:`VERSION_TARGETS`:
+    ``{figure, reference, ratio, minimum, passed}``.
 
     ``environments`` is :func:`env_speed`'s result (and :func:`autoreset_speed`'s); a figure it lacks (a
     batch size not measured) is skipped.
     """
-    checks = []
+    pairs = []
     for env in VERSIONS.values():
         prefix = key_prefix(env)
         for figure, reference, minimum, names in TARGETS:
-            if env.name not in names:
-                continue
-            figure = figure.format(p=prefix)
-            reference = "pendulum_steps_per_s" if reference is None else reference.format(p=prefix)
-            if figure not in environments or reference not in environments:
-                continue
-            ratio = environments[figure] / environments[reference]
-            checks.append(
-                {
-                    "figure": figure,
-                    "reference": reference,
-                    "ratio": ratio,
-                    "minimum": minimum,
-                    "passed": ratio >= minimum,
-                }
-            )
+            if env.name in names:
+                reference = "pendulum_steps_per_s" if reference is None else reference.format(p=prefix)
+                pairs.append((figure.format(p=prefix), reference, minimum))
+    checks = []
+    for figure, reference, minimum in pairs + list(VERSION_TARGETS):
+        if figure not in environments or reference not in environments:
+            continue
+        ratio = environments[figure] / environments[reference]
+        checks.append(
+            {"figure": figure, "reference": reference, "ratio": ratio, "minimum": minimum, "passed": ratio >= minimum}
+        )
     return checks
 
 

@@ -54,6 +54,8 @@ def test_targets_are_ratios_of_the_same_run():
         "actuator_vector_env_steps_per_s_n1": 500.0,
         "actuator_single_env_steps_per_s": 400.0,
         "single_env_steps_per_s": 1999.0,
+        "vector_env_steps_per_s_n4096": 40_000.0,
+        "droptest_v1_vector_env_steps_per_s_n4096": 19_000.0,
     }
     checks = {(c["figure"], c["reference"]): c for c in speed.check_targets(environments)}
     assert set(checks) == {
@@ -61,12 +63,17 @@ def test_targets_are_ratios_of_the_same_run():
         ("retraction_v1_vector_env_steps_per_s_n4096", "pendulum_steps_per_s"),
         ("actuator_vector_env_steps_per_s_n1", "actuator_single_env_steps_per_s"),
         ("single_env_steps_per_s", "pendulum_steps_per_s"),
+        ("vector_env_steps_per_s_n4096", "pendulum_steps_per_s"),
+        ("droptest_v1_vector_env_steps_per_s_n4096", "pendulum_steps_per_s"),
+        ("droptest_v1_vector_env_steps_per_s_n4096", "vector_env_steps_per_s_n4096"),
     }
     v0 = checks[("retraction_vector_env_steps_per_s_n4096", "pendulum_steps_per_s")]
     assert (v0["ratio"], v0["minimum"], v0["passed"]) == (10.5, 10.0, True)
     assert not checks[("retraction_v1_vector_env_steps_per_s_n4096", "pendulum_steps_per_s")]["passed"]
     assert checks[("actuator_vector_env_steps_per_s_n1", "actuator_single_env_steps_per_s")]["ratio"] == 1.25
     assert not checks[("single_env_steps_per_s", "pendulum_steps_per_s")]["passed"]  # 1.999 < 2
+    versions = checks[("droptest_v1_vector_env_steps_per_s_n4096", "vector_env_steps_per_s_n4096")]
+    assert (versions["ratio"], versions["minimum"], versions["passed"]) == (0.475, 0.5, False)
 
 
 def test_markdown_table_without_the_environments_has_no_ratio():
