@@ -9,6 +9,7 @@ This module holds autoreset bookkeeping, info packing and spaces.
 """
 
 import numbers
+from itertools import chain
 
 import gymnasium as gym
 import numpy as np
@@ -20,6 +21,9 @@ from gymnasium.vector.utils import batch_space
 from gear_env.envs.checks import as_mode
 from gear_env.envs.core import Simulator
 from gear_env.envs.rendering import Viewer
+
+# The modes as module names: looking a member up on an Enum class costs more than the comparison itself.
+_NEXT_STEP, _SAME_STEP, _DISABLED = AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP, AutoresetMode.DISABLED
 
 
 def box_spaces(low, high):
@@ -147,7 +151,9 @@ class GearVectorEnv(gym.vector.VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self._rngs = [None] * self.num_envs
         self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
-        self._actions = np.zeros(self.num_envs)
+        keys = self.core.INFO_KEYS
+        self._info_names = tuple(chain.from_iterable((key, "_" + key) for key in keys))
+        self._all_present = np.ones((len(keys), self.num_envs), dtype=np.bool_)
         self.core.reset_members(self.core.all_members, [self.core.nominal] * self.num_envs)
 
     def _seed(self, i, seed):
@@ -185,63 +191,70 @@ class GearVectorEnv(gym.vector.VectorEnv):
         actions = np.asarray(actions, dtype=np.float64)
         if actions.size != self.num_envs:
             raise ValueError(f"actions must have shape ({self.num_envs}, 1), got {actions.shape}")
-        self._actions[:] = actions.reshape(-1)
         mode = self.autoreset_mode
-        if mode == AutoresetMode.DISABLED and self._autoreset.any():
+        # count_nonzero is a plain C call, several times cheaper than ndarray.any() on a small batch.
+        pending = np.count_nonzero(self._autoreset)
+        if mode is _DISABLED and pending:
             raise RuntimeError(
                 f"sub-environments {np.flatnonzero(self._autoreset).tolist()} ended; "
                 "reset them with reset(options={'reset_mask': mask}) before stepping (autoreset_mode DISABLED)"
             )
-        core.set_command(self._actions)
-        restarting = self._autoreset if mode == AutoresetMode.NEXT_STEP else core.no_members
-        if restarting.any():
-            stepped = ~restarting
-            core.step(stepped)
-            restart = restarting.copy()
+        core.set_command(actions.reshape(-1))
+        if mode is _NEXT_STEP and pending:
+            restart = self._autoreset
+            core.step(~restart)
             core.reset_members(restart, [core.scenario(self._rngs[i]) for i in np.flatnonzero(restart)])
             core.reward[restart] = 0.0
             core.terminated[restart] = False
         else:
-            stepped = core.all_members
             core.step()
         terminated = core.terminated.copy()
-        truncated = np.logical_and(core.steps >= self.max_episode_steps, stepped)
+        # A member restarted above has steps 0, so it is not truncated.
+        truncated = core.steps >= self.max_episode_steps
         rewards = core.reward.copy()
-        ended = np.flatnonzero(terminated | truncated)
+        ended = terminated | truncated
         infos = self._sensed_info(None)
-        reported = ended if core.record else ()
-        if mode == AutoresetMode.SAME_STEP and ended.size:
-            # As SyncVectorEnv: the ended episode's last observation and info move to final_obs / final_info.
-            for i in ended:
-                final = core.info(i)
-                if core.record:
-                    final["metrics"] = core.metrics(i)
-                infos = self._add_info(infos, {"final_obs": core.obs[i].copy(), "final_info": final}, i)
-            mask = np.zeros(self.num_envs, dtype=np.bool_)
-            mask[ended] = True
-            core.reset_members(mask, [core.scenario(self._rngs[i]) for i in ended])
-            fresh = self._sensed_info(None)
-            for key in fresh:
-                if not key.startswith("_"):
-                    infos[key][mask] = fresh[key][mask]
-        else:
-            for i in reported:
-                infos = self._add_info(infos, {"metrics": core.metrics(i)}, i)
-        if mode != AutoresetMode.SAME_STEP:
-            self._autoreset = terminated | truncated
+        if np.count_nonzero(ended):
+            self._end_episodes(infos, np.flatnonzero(ended))
+        if mode is not _SAME_STEP:
+            self._autoreset = ended
         return core.obs.copy(), rewards, terminated, truncated, infos
 
+    def _end_episodes(self, infos, ended):
+        """Add the metrics of the members ``ended`` (indices) to ``infos``; with ``SAME_STEP`` also reset them.
+
+        As ``SyncVectorEnv`` with ``SAME_STEP``: the ended episode's last observation and info move to
+        ``final_obs`` / ``final_info`` and ``infos`` gets the new episode's.
+        """
+        core = self.core
+        if self.autoreset_mode is not _SAME_STEP:
+            if core.record:
+                for i in ended:
+                    self._add_info(infos, {"metrics": core.metrics(i)}, i)
+            return
+        for i in ended:
+            final = core.info(i)
+            if core.record:
+                final["metrics"] = core.metrics(i)
+            self._add_info(infos, {"final_obs": core.obs[i].copy(), "final_info": final}, i)
+        mask = np.zeros(self.num_envs, dtype=np.bool_)
+        mask[ended] = True
+        core.reset_members(mask, [core.scenario(self._rngs[i]) for i in ended])
+        fresh = self._sensed_info(None)
+        for key in core.INFO_KEYS:
+            infos[key][mask] = fresh[key][mask]
+
     def _sensed_info(self, mask):
-        sensed = self.core.sensed
-        present = np.ones(self.num_envs, dtype=np.bool_) if mask is None else mask.copy()
-        infos = {}
-        for k, key in enumerate(self.core.INFO_KEYS):
-            column = sensed[:, k].copy()
-            if mask is not None:
-                column[~mask] = 0.0
-            infos[key] = column
-            infos["_" + key] = present.copy()
-        return infos
+        """The ``info`` of ``sensed``, as fresh arrays: the masked members' values (all by default), 0 elsewhere."""
+        # One copy of the columns and one of the masks, a row of each per key, rather than two arrays per key.
+        columns = self.core.sensed.T.copy()
+        if mask is None:
+            present = self._all_present.copy()
+        else:
+            columns[:, ~mask] = 0.0
+            present = np.tile(mask, (len(columns), 1))
+        # Each key followed by its mask, as Gymnasium's _add_info orders them.
+        return dict(zip(self._info_names, chain.from_iterable(zip(columns, present, strict=True)), strict=True))
 
     def render(self):
         if self.render_mode is None:

@@ -59,8 +59,8 @@ class Simulator:
     (the input held over the last step), ``obs`` float32, ``sensed`` (the SI
     values of :attr:`INFO_KEYS`), ``reward``, ``terminated``, ``steps`` (since
     the member's reset) and, with ``record``, ``trajectory``
-    ``(capacity, N, len(RECORD))`` (grows on demand); ``all_members`` and
-    ``no_members``, the masks of every member and of none (not to be written).
+    ``(capacity, N, len(RECORD))`` (grows on demand); ``all_members``, the
+    mask of every member (not to be written).
     """
 
     #: Noun for messages ("drop test").
@@ -113,7 +113,6 @@ class Simulator:
         capacity = self.duration_steps + 1 if capacity is None else int(capacity)
         self.trajectory = np.zeros((capacity if record else 0, n, len(self.RECORD)))
         self.all_members = np.ones(n, dtype=np.bool_)
-        self.no_members = np.zeros(n, dtype=np.bool_)
         self._bad = np.zeros(n, dtype=np.bool_)
         # Chosen once, not per step: the single environment calls the serial kernels directly.
         self._threaded = n >= integrate.THREADED_MIN_BATCH
@@ -206,6 +205,12 @@ class Simulator:
 
     def set_command(self, actions: np.ndarray, mask: np.ndarray | None = None) -> None:
         """Map actions ``(N,)`` in ``[-1, 1]`` (clipped) to held inputs; raise on NaN/inf before any change."""
+        if mask is None and self.num_members == 1 and actions.dtype == np.float64:
+            # Python float arithmetic is NumPy's float64 on one element, several times cheaper; NaN/inf raise below.
+            value = actions.item()
+            if math.isfinite(value):
+                self.set_command_one(value)
+                return
         if not np.isfinite(actions).all():
             bad = np.flatnonzero(~np.isfinite(actions))
             raise ValueError(f"action must be finite, got {actions[bad].tolist()} for member(s) {bad.tolist()}")
