@@ -60,7 +60,7 @@ kernel = numba.njit(cache=True, nogil=True)
 #: composites of the integrator's innermost loop (forces, derivatives, stiffness bounds).  Called
 #: through a function boundary they cost an atomic reference-count update per array argument (a packed
 #: parameter row) and block LLVM's optimization across them: the drop derivative took 160 ns a call
-#: so, 121 ns inlined.  A ``lazy_select`` branch (its ``*args`` call) cannot be one.
+#: so, 121 ns inlined (87 ns with the ``lazy_select`` branches inlined too, their dispatch of fixed arity).
 inline_kernel = numba.njit(cache=True, nogil=True, inline="always")
 
 # OpenMP threads spin-wait by default: with another busy process on this 2-core machine

@@ -15,6 +15,12 @@ from numba.extending import overload
 from gear_env._jit import kernel
 
 
+@kernel
+def zero(*args):
+    """``0.0`` whatever the arguments: the ``off`` branch of a term that vanishes."""
+    return 0.0
+
+
 def _any_array(values) -> bool:
     return any(isinstance(value, types.Array) for value in values)
 
@@ -46,34 +52,26 @@ def lazy_select(on, off, packed_last=True):
     the branch taken runs, and both must then return a scalar.  With ``packed_last`` the last argument is
     a packed parameter vector, an array whatever the state's shape, and does not count.  Otherwise
     ``np.where`` of both, so ``on`` must not divide a scalar by zero where ``flag`` is not positive.
+    ``off`` may be :func:`zero`, written as the constant.  The dispatch has ``on``'s fixed arity (numba
+    inlines no ``*args`` function), so that it and inline kernels as ``on`` and ``off`` inline into the caller.
     """
+    arguments = ", ".join(f"a{k}" for k in range(on.py_func.__code__.co_argcount))
+    call_on = f"on({arguments})"
+    call_off = "0.0" if off is zero else f"off({arguments})"
+    namespace = {"np": np, "on": on, "off": off}
+    exec(  # the three functions of this arity: the Python one, and its two compiled implementations
+        f"def switched(flag, {arguments}):\n    return np.where(flag > 0.0, {call_on}, {call_off})\n"
+        f"def branch(flag, {arguments}):\n    if flag > 0.0:\n        return {call_on}\n    return {call_off}\n"
+        f"def where(flag, {arguments}):\n    return np.where(flag > 0.0, {call_on}, {call_off})\n",
+        namespace,
+    )
+    switched, branch, where = namespace["switched"], namespace["branch"], namespace["where"]
 
-    def switched(flag, *args):
-        return np.where(flag > 0.0, on(*args), off(*args))
-
-    @overload(switched)
+    @overload(switched, inline="always", strict=False)
     def _switched(flag, *args):
         state = args[:-1] if packed_last else args
-        if not _any_array((flag, *state)):
-
-            def branch(flag, *args):
-                if flag > 0.0:
-                    return on(*args)
-                return off(*args)
-
-            return branch
-
-        def where(flag, *args):
-            return np.where(flag > 0.0, on(*args), off(*args))
-
-        return where
+        return where if _any_array((flag, *state)) else branch
 
     switched.__name__ = switched.__qualname__ = f"{on.__name__}_or_{off.__name__}"
     switched.__doc__ = f"``{on.__name__}(*args)`` where ``flag > 0``, else ``{off.__name__}(*args)``."
     return switched
-
-
-@kernel
-def zero(*args):
-    """``0.0`` whatever the arguments: the ``off`` branch of a term that vanishes."""
-    return 0.0

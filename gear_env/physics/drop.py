@@ -223,7 +223,7 @@ def drop_derivatives(state, params, command, out):
 RELAXATION_WEIGHT = 0.5
 
 
-@kernel
+@inline_kernel
 def spin_up_stiffness_rate(stroke, deflection, deflection_rate, fore_aft_rate, params):
     """Bound (1/s) on the spin-up's fast modes with a forward speed, see :func:`drop_stiffness_rate`.
 

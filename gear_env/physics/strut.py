@@ -141,13 +141,13 @@ def thermal_gas_energy(temperature, piston_area, extended_pressure, extended_vol
     return capacity * (np.asarray(temperature, dtype=float) - ambient)
 
 
-@kernel
+@inline_kernel
 def gas_volume(stroke, strut):
     """``V = V_g − A_a·s``, the gas volume at ``stroke`` (m³)."""
     return strut[..., EXTENDED_VOLUME] - strut[..., PISTON_AREA] * stroke
 
 
-@kernel
+@inline_kernel
 def polytropic_gas_force(stroke, gas_temperature, strut):
     """:func:`gas_force` of the packed ``strut`` (``P_0``, ``V_g``), v0's gas; ``gas_temperature`` unused (N)."""
     return gas_force(
@@ -159,7 +159,7 @@ def polytropic_gas_force(stroke, gas_temperature, strut):
     )
 
 
-@kernel
+@inline_kernel
 def thermal_gas_force(stroke, gas_temperature, strut):
     """The thermal gas's force ``A_a·P_0·(V_g/V)·(T/T_a)`` (N), MODEL.md 8.2."""
     area = strut[..., PISTON_AREA]
@@ -175,7 +175,7 @@ def thermal_gas_force(stroke, gas_temperature, strut):
 _gas_force_of_model = lazy_select(thermal_gas_force, polytropic_gas_force)
 
 
-@kernel
+@inline_kernel
 def strut_gas_force(stroke, gas_temperature, strut):
     """Gas spring force of either gas model from the packed ``strut`` (N).
 
@@ -185,7 +185,7 @@ def strut_gas_force(stroke, gas_temperature, strut):
     return _gas_force_of_model(strut[..., THERMAL_TIME_CONSTANT], stroke, gas_temperature, strut)
 
 
-@kernel
+@inline_kernel
 def thermal_time_constant(strut):
     """``τ_th`` (s), or 1 where it is packed 0 (the polytropic gas), so that the thermal terms never divide by zero
     when :func:`~gear_env.physics._select.lazy_select` evaluates both branches (arrays)."""
@@ -193,7 +193,7 @@ def thermal_time_constant(strut):
     return select(tau > 0.0, tau, 1.0)
 
 
-@kernel
+@inline_kernel
 def thermal_temperature_rate(stroke, stroke_rate, gas_temperature, strut):
     """``dT/dt = (γ − 1)·T·A_a·ṡ/V + (T_a − T)/τ_th`` (K/s) of the thermal gas."""
     compression = (strut[..., HEAT_CAPACITY_RATIO] - 1.0) * gas_temperature * strut[..., PISTON_AREA] * stroke_rate
@@ -204,13 +204,13 @@ def thermal_temperature_rate(stroke, stroke_rate, gas_temperature, strut):
 _temperature_rate_of_model = lazy_select(thermal_temperature_rate, zero)
 
 
-@kernel
+@inline_kernel
 def gas_temperature_rate(stroke, stroke_rate, gas_temperature, strut):
     """:func:`thermal_temperature_rate` for the thermal gas; 0 for the polytropic one (K/s)."""
     return _temperature_rate_of_model(strut[..., THERMAL_TIME_CONSTANT], stroke, stroke_rate, gas_temperature, strut)
 
 
-@kernel
+@inline_kernel
 def thermal_heat_rate(gas_temperature, strut):
     """Heat the thermal gas gives the wall, ``C·(T − T_a)/τ_th`` (W), ``C = P_0·V_g/((γ − 1)·T_a)``.
 
@@ -229,7 +229,7 @@ def thermal_heat_rate(gas_temperature, strut):
 _heat_rate_of_model = lazy_select(thermal_heat_rate, zero)
 
 
-@kernel
+@inline_kernel
 def gas_heat_rate(gas_temperature, strut):
     """:func:`thermal_heat_rate` for the thermal gas; 0 for the polytropic one (W)."""
     return _heat_rate_of_model(strut[..., THERMAL_TIME_CONSTANT], gas_temperature, strut)
@@ -303,13 +303,13 @@ def bearing_loads(stroke, drag_force, strut):
     return drag_force * arm / separation, drag_force * (arm + separation) / separation
 
 
-@kernel
+@inline_kernel
 def seal_normal_force(stroke, gas_force, drag_force, strut):
     """``μ_f·F_gas`` (N): the seal friction's share of :func:`friction_normal_force`."""
     return strut[..., FRICTION_COEFFICIENT] * gas_force
 
 
-@kernel
+@inline_kernel
 def seal_and_bearing_normal_force(stroke, gas_force, drag_force, strut):
     """``μ_f·F_gas + μ_b·(|N_u| + |N_l|)`` (N)."""
     upper, lower = bearing_loads(stroke, drag_force, strut)
@@ -319,7 +319,7 @@ def seal_and_bearing_normal_force(stroke, gas_force, drag_force, strut):
 _normal_force_of_drag = lazy_select(seal_and_bearing_normal_force, seal_normal_force)
 
 
-@kernel
+@inline_kernel
 def friction_normal_force(stroke, gas_force, drag_force, strut):
     """What the seal and bearing friction are proportional to, ``μ_f·F_gas + μ_b·(|N_u| + |N_l|)`` (N).
 
@@ -383,7 +383,7 @@ def orifice_stiffness_rate(stroke_rate, orifice_area, strut, reduced_mass):
     return 2.0 * coefficient * np.abs(stroke_rate) / reduced_mass
 
 
-@kernel
+@inline_kernel
 def thermal_stiffness_rate(stroke, stroke_rate, strut):
     """Bound (1/s) on the thermal gas's temperature mode, ``1/τ_th + (γ − 1)·A_a·|ṡ|/V``."""
     compression = (strut[..., HEAT_CAPACITY_RATIO] - 1.0) * strut[..., PISTON_AREA] * np.abs(stroke_rate)
@@ -393,7 +393,7 @@ def thermal_stiffness_rate(stroke, stroke_rate, strut):
 _stiffness_rate_of_model = lazy_select(thermal_stiffness_rate, zero)
 
 
-@kernel
+@inline_kernel
 def gas_stiffness_rate(stroke, stroke_rate, strut):
     """:func:`thermal_stiffness_rate` for the thermal gas; 0 for the polytropic one (1/s)."""
     return _stiffness_rate_of_model(strut[..., THERMAL_TIME_CONSTANT], stroke, stroke_rate, strut)

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from gear_env._jit import inline_kernel, kernel
+from gear_env._jit import inline_kernel
 from gear_env.params.strut import TireParams
 from gear_env.physics._select import lazy_select, zero
 
@@ -24,13 +24,13 @@ def tire_force(deflection, deflection_rate, stiffness, damping):
     return np.maximum(0.0, stiffness * deflection + damping * deflection_rate) * (deflection > 0.0)
 
 
-@kernel
+@inline_kernel
 def slip(ground_speed, wheel_speed, rolling_radius):
     """``σ = (u − ω·R)/max(u, 0.1 m/s)`` (-): positive while the wheel turns slower than it rolls."""
     return (ground_speed - wheel_speed * rolling_radius) / np.maximum(ground_speed, SLIP_SPEED_FLOOR)
 
 
-@kernel
+@inline_kernel
 def drag_force(ground_speed, wheel_speed, tire_force, rolling_radius, peak_friction, slip_scale):
     """``F_x = μ_max·tanh(σ/σ_0)·F_tire`` (N), aft on the wheel; 0 off the ground or with no speed."""
     return peak_friction * np.tanh(slip(ground_speed, wheel_speed, rolling_radius) / slip_scale) * tire_force
