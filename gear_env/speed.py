@@ -24,7 +24,9 @@ and (:func:`env_speed`) every registered id of :data:`gear_env.registry.VERSIONS
   OrderEnforcing and PassiveEnvChecker wrappers) with the registry's fixed
   ``speed_action``, and the bare environment too;
 * the native vector environment's env-steps per second at several
-  batch sizes (the fixed action, metrics recording on, as by default);
+  batch sizes (the fixed action, metrics recording on, as by default),
+  after one whole episode, so that the first touch of the recording
+  buffer's memory (paid once per environment) stays out of the timing;
 * (:func:`autoreset_speed`) the vector environment at N = 4,096 over one
   whole episode of every member and the autoreset step after it, every
   scenario knob randomized (:data:`RANDOMIZED_RANGES`), so that the timing
@@ -207,6 +209,11 @@ def env_speed(steps: int = 1000, vector_sizes=(1, 64, 1024, 4096), vector_steps:
         for size in vector_sizes:
             envs = gym.make_vec(env.id, num_envs=size)
             actions = np.full((size, 1), env.speed_action, dtype=np.float32)
+            # One whole episode first: the recording buffer's pages are touched once, a one-time cost as
+            # compilation is (0.8-1.9 ms a step at N = 4,096 on a VM whose fresh memory faults slowly).
+            envs.reset(seed=0)
+            for _ in range(episode):
+                envs.step(actions)
             envs.reset(seed=0)
             for _ in range(10):
                 envs.step(actions)
