@@ -886,9 +886,9 @@ class ForceTrackingKalman(KalmanEstimates, ForceTracking):
     """:class:`ForceTracking` on the Kalman filter's estimates (:class:`KalmanEstimates`) instead of the raw,
     late readings; designed, as it, on the nominal drop, and for the documented in-service sensors.
 
-    Measured (no gain was set on these figures): on ``DropTest-v1``'s Monte-Carlo suite, all 1,000 drops, 1.907 W
-    and 8.8 % bottoming against force_tracking's 2.949 W and 64.6 % (passive 2.555 W, 10.4 %; metering pin
-    2.344 W, 9.8 %); with ``--quick``, the in-service FAR 25 reserve drop 1.823 W against 2.839 W (bottomed).
+    Measured (no gain was set on these figures): on ``DropTest-v1``'s Monte-Carlo suite, all 1,000 drops, 1.906 W
+    and 9.0 % bottoming against force_tracking's 2.942 W and 63.9 % (passive 2.555 W, 10.4 %; metering pin
+    2.344 W, 9.8 %); the in-service FAR 25 reserve drop 1.824 W against 2.842 W (bottomed).
     The cost on perfect sensors (``DropTest-v0``, where the law predicts a step it need not; ``--quick``):
     nominal 2.400 W against 2.386 W, FAR 25 reserve 1.841 W against 1.818 W, Monte-Carlo (64 drops) 1.938 W
     against 1.927 W.
@@ -902,9 +902,8 @@ class LQRKalman(KalmanEstimates, ClippedLQR):
     """:class:`ClippedLQR` on the Kalman filter's estimated state (:class:`KalmanEstimates`): the wheel's
     deflection and rate are the filter's, the strut force the load cell's late reading.
 
-    Measured: ``DropTest-v1`` Monte-Carlo (1,000 drops) 1.905 W, 10.6 % bottoming (lqr, quick suite: 2.981 W,
-    71.9 %); with ``--quick`` on ``DropTest-v0`` nominal 2.404 W against 2.400 W, FAR 25 reserve 1.834 W against
-    1.816 W.
+    Measured: ``DropTest-v1`` Monte-Carlo (1,000 drops) 1.903 W, 10.3 % bottoming (lqr: 2.930 W, 67.9 %); with
+    ``--quick`` on ``DropTest-v0`` nominal 2.404 W against 2.400 W, FAR 25 reserve 1.834 W against 1.816 W.
     """
 
     name = "lqr_kalman"
@@ -923,8 +922,8 @@ class ForceTrackingAdaptive(ForceTrackingKalman):
     the nominal charge; ``tests/test_baselines_robust.py``), but it buys little: the per-step ratio of the
     measured to the nominal gas force that :class:`ForceTracking` uses already follows the charge, and the
     pressure channel's noise (0.25 % of ``P₀``) was not what cost the law its stroke.  Measured:
-    ``DropTest-v1`` Monte-Carlo (1,000 drops) 1.909 W, 8.8 % bottoming (force_tracking_kalman 1.907 W); with
-    ``--quick``, the in-service FAR 25 limit drop 1.484 W against 1.461 W.
+    ``DropTest-v1`` Monte-Carlo (1,000 drops) 1.908 W, 9.0 % bottoming (force_tracking_kalman 1.906 W); the
+    in-service FAR 25 limit drop 1.486 W against 1.467 W.
     """
 
     name = "force_tracking_adaptive"
