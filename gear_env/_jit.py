@@ -78,7 +78,9 @@ def threaded_kernel(function):
     threaded compilation gets a renamed copy of the same code object;
     otherwise it would load the serial compilation from the cache.
     """
-    twin = types.FunctionType(function.__code__, function.__globals__, function.__name__ + "_threaded")
+    twin = types.FunctionType(
+        function.__code__, function.__globals__, function.__name__ + "_threaded", function.__defaults__
+    )
     twin.__qualname__ = function.__qualname__ + "_threaded"
     twin.__doc__ = function.__doc__
     return numba.njit(cache=True, nogil=True, parallel=True)(twin)

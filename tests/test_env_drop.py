@@ -217,6 +217,23 @@ def test_vector_env_same_seed_as_singles_over_full_episode():
     assert vector.core.steps.max() <= 1500
 
 
+def test_autoreset_after_truncation_keeps_the_recording_buffer():
+    # A truncated member restarts on the next step: it records nothing then, so the buffer, sized for a whole
+    # episode, must not double (it did, 0.25 GB to 0.5 GB at N = 4,096, counting the restarting members' steps).
+    vector = DropTestVectorEnv(3, replace(BASE, duration=0.05), autoreset_mode=AutoresetMode.NEXT_STEP)
+    capacity = vector.core.trajectory.shape[0]
+    vector.reset(seed=0)
+    truncated = np.zeros(3, dtype=bool)
+    for _ in range(vector.max_episode_steps):
+        _, _, terminated, truncated, _ = vector.step(np.zeros((3, 1)))
+        assert not terminated.any()
+    assert truncated.all() and capacity == vector.max_episode_steps + 1
+    vector.step(np.zeros((3, 1)))
+    vector.step(np.zeros((3, 1)))
+    assert vector.core.trajectory.shape[0] == capacity
+    np.testing.assert_array_equal(vector.core.steps, 1)
+
+
 def test_vector_disabled_mode_requires_reset_mask():
     vector = check_disabled_mode(DropTestVectorEnv)
     vector.reset(options={"reset_mask": np.array([False, True])})

@@ -64,17 +64,23 @@ class GearEnv(gym.Env):
         return self.core.obs[0].copy(), self.core.info(0)
 
     def step(self, action):
-        action = np.asarray(action, dtype=np.float64)
-        if action.size != 1:
-            raise ValueError(f"action must have shape (1,), got shape {action.shape}")
+        if type(action) is np.ndarray and action.shape == (1,) and action.dtype.kind == "f":
+            # The action space's own type: item() is exact in float64, as the conversion below, and cheaper.
+            value = action.item()
+        else:
+            action = np.asarray(action, dtype=np.float64)
+            if action.size != 1:
+                raise ValueError(f"action must have shape (1,), got shape {action.shape}")
+            value = action.item()
         core = self.core
-        core.set_command_one(action.item())
+        core.set_command_one(value)
         core.step()
         terminated = bool(core.terminated[0])
         info = core.info(0)
-        if terminated or core.steps[0] >= core.duration_steps:
+        steps = core.steps.item()
+        if terminated or steps >= core.duration_steps:
             info["metrics"] = core.metrics(0)
-        if self.render_mode == "human" and core.steps[0] % self._render_every == 0:
+        if self.render_mode == "human" and steps % self._render_every == 0:
             self.render()
         return core.obs[0].copy(), float(core.reward[0]), terminated, False, info
 
@@ -105,8 +111,10 @@ class GearVectorEnv(gym.vector.VectorEnv):
     """``num_envs`` members of a :class:`Simulator` subclass stepped by one batched integrator call.
 
     Gymnasium 1.x vector conventions: ``info`` as a dict of arrays with
-    ``_key`` masks, ``info["metrics"]`` for the sub-environments whose episode
-    ended this step (in ``final_info`` with ``SAME_STEP``).  Sub-environment
+    ``_key`` masks (on a step where every member is present the sensed keys'
+    masks are read-only and shared between steps), ``info["metrics"]`` for
+    the sub-environments whose episode ended this step (in ``final_info`` with
+    ``SAME_STEP``).  Sub-environment
     ``i`` reset with ``seed=s`` draws exactly as the single env's
     ``reset(seed=s + i)``, so the batch equals ``num_envs`` single
     environments with those seeds.  The environment truncates itself after
@@ -153,7 +161,11 @@ class GearVectorEnv(gym.vector.VectorEnv):
         self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
         keys = self.core.INFO_KEYS
         self._info_names = tuple(chain.from_iterable((key, "_" + key) for key in keys))
-        self._all_present = np.ones((len(keys), self.num_envs), dtype=np.bool_)
+        # The masks of a step's info, every member present: one read-only row per key, made once, because
+        # fourteen fresh arrays a step were most of the vector step's cost at a small num_envs.
+        all_present = np.ones((len(keys), self.num_envs), dtype=np.bool_)
+        all_present.flags.writeable = False
+        self._all_present = tuple(all_present)
         self.core.reset_members(self.core.all_members, [self.core.nominal] * self.num_envs)
 
     def _seed(self, i, seed):
@@ -245,11 +257,14 @@ class GearVectorEnv(gym.vector.VectorEnv):
             infos[key][mask] = fresh[key][mask]
 
     def _sensed_info(self, mask):
-        """The ``info`` of ``sensed``, as fresh arrays: the masked members' values (all by default), 0 elsewhere."""
-        # One copy of the columns and one of the masks, a row of each per key, rather than two arrays per key.
+        """The ``info`` of ``sensed``: the masked members' values (all by default), 0 elsewhere.
+
+        The values are fresh arrays (rows of one copy); the ``_key`` masks of a step with every member
+        present are read-only arrays shared between steps, fresh ones otherwise.
+        """
         columns = self.core.sensed.T.copy()
         if mask is None:
-            present = self._all_present.copy()
+            present = self._all_present
         else:
             columns[:, ~mask] = 0.0
             present = np.tile(mask, (len(columns), 1))

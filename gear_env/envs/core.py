@@ -228,17 +228,15 @@ class Simulator:
 
     def step(self, mask: np.ndarray | None = None) -> None:
         """Advance the masked members (all by default) one time step with the held commands."""
+        advance = integrate.advance_threaded if self._threaded else integrate.advance_serial
         if mask is None:
-            advance = integrate.advance_threaded if self._threaded else integrate.advance_serial
             advance(self.MODEL, self.state, self.params, self.command, self.dt, self.max_substep)
             mask = self.all_members
+            top = self.steps[0] if self.num_members == 1 else self.steps.max()
         else:
-            index = np.flatnonzero(mask)
-            if index.size:
-                sub = self.state[index]
-                integrate.advance(self.MODEL, sub, self.params[index], self.command[index], self.dt, self.max_substep)
-                self.state[index] = sub
-        top = self.steps[0] if self.num_members == 1 else self.steps.max()
+            advance(self.MODEL, self.state, self.params, self.command, self.dt, self.max_substep, mask)
+            # Only the stepped members record: an ended one about to restart must not double the buffer.
+            top = self.steps.max(where=mask, initial=0)
         if self.record and top + 1 >= self.trajectory.shape[0]:
             grown = np.zeros((2 * self.trajectory.shape[0],) + self.trajectory.shape[1:])
             grown[: self.trajectory.shape[0]] = self.trajectory

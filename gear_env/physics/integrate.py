@@ -96,8 +96,8 @@ def substep_count(model, y, p, u, dt, max_substep):
     return int(max(1.0, by_accuracy, by_stability))
 
 
-def _advance(model, state, params, command, dt, max_substep):
-    """Advance a batch by one time step ``dt`` in place.
+def _advance(model, state, params, command, dt, max_substep, active=None):
+    """Advance a batch (the ``active`` members, all by default) by one time step ``dt`` in place.
 
     Args:
         model: the model id (:data:`DROP_TEST`, ...).
@@ -106,6 +106,9 @@ def _advance(model, state, params, command, dt, max_substep):
         command: ``(N, n_input)`` inputs, held over the step.
         dt: the time step (s).
         max_substep: the largest RK4 step (s).
+        active: ``(N,)`` bool, the members to advance (the others keep their state), or ``None`` for all.
+            In place of a gather and scatter of the active rows, which on a vector environment's
+            autoreset step copied the whole batch's parameters.
 
     Returns:
         The largest number of sub-steps any member took.
@@ -121,6 +124,9 @@ def _advance(model, state, params, command, dt, max_substep):
         k4 = np.empty(size)
         tmp = np.empty(size)
         for i in range(chunk * members // chunks, (chunk + 1) * members // chunks):
+            if active is not None:
+                if not active[i]:
+                    continue
             n = substep_count(model, state[i], params[i], command[i], dt, max_substep)
             _rk4_substeps(model, state[i], params[i], command[i], dt / n, n, k1, k2, k3, k4, tmp)
             most[chunk] = max(most[chunk], n)
@@ -133,11 +139,11 @@ advance_serial = kernel(_advance)
 advance_threaded = threaded_kernel(_advance)
 
 
-def advance(model, state, params, command, dt, max_substep):
+def advance(model, state, params, command, dt, max_substep, active=None):
     """Advance a batch by one time step in place (see :func:`_advance`); threads for large batches."""
     if state.shape[0] >= THREADED_MIN_BATCH:
-        return advance_threaded(model, state, params, command, dt, max_substep)
-    return advance_serial(model, state, params, command, dt, max_substep)
+        return advance_threaded(model, state, params, command, dt, max_substep, active)
+    return advance_serial(model, state, params, command, dt, max_substep, active)
 
 
 def trajectory(model, state, params, command, dt, max_substep, n_steps):
