@@ -2,7 +2,9 @@
 
 One integrator serves every model.  Models are picked by an integer id so
 that the compiled integrator can be cached on disk (numba cannot cache a
-function that takes another function as an argument).  Each model provides
+function that takes another function as an argument); the id is switched on
+once per batch, into the one member loop (:func:`_advance_model`, inlined, so
+that it may take the model's functions).  Each model provides
 ``derivatives(state, params, command, out)`` and ``stiffness_rate(state,
 params, command)``, the magnitude (1/s) of its fastest decaying eigenvalue.
 
@@ -17,7 +19,7 @@ oleo damping stiff.  Members of a batch take their own number of sub-steps.
 import numba
 import numpy as np
 
-from gear_env._jit import kernel, threaded_kernel
+from gear_env._jit import inline_kernel, kernel, threaded_kernel
 from gear_env.physics import actuator, drop, retraction, strut
 
 DROP_TEST = 0
@@ -38,23 +40,6 @@ PARALLEL_CHUNKS = 64
 
 
 @kernel
-def derivatives(model, state, params, command, out):
-    """Dispatch to the model's ``derivatives``."""
-    if model == DROP_TEST:
-        drop.drop_derivatives(state, params, command, out)
-    elif model == LUMPED_MASS:
-        drop.lumped_derivatives(state, params, command, out)
-    elif model == ACTUATOR:
-        actuator.actuator_derivatives(state, params, command, out)
-    elif model == RETRACTION:
-        retraction.retraction_derivatives(state, params, command, out)
-    elif model == GAS_STROKE:
-        strut.gas_stroke_derivatives(state, params, command, out)
-    else:
-        raise ValueError("unknown model id")
-
-
-@kernel
 def stiffness_rate(model, state, params, command):
     """Dispatch to the model's ``stiffness_rate``."""
     if model == DROP_TEST:
@@ -70,30 +55,61 @@ def stiffness_rate(model, state, params, command):
     raise ValueError("unknown model id")
 
 
-@kernel
-def _rk4_substeps(model, y, p, u, h, n, k1, k2, k3, k4, tmp):
+@inline_kernel
+def _rk4_substeps(derivatives, y, p, u, h, n, k1, k2, k3, k4, tmp):
+    """``n`` RK4 steps of ``h`` of one member with the model's ``derivatives`` (inlined)."""
     size = y.shape[0]
     for _ in range(n):
-        derivatives(model, y, p, u, k1)
+        derivatives(y, p, u, k1)
         for j in range(size):
             tmp[j] = y[j] + 0.5 * h * k1[j]
-        derivatives(model, tmp, p, u, k2)
+        derivatives(tmp, p, u, k2)
         for j in range(size):
             tmp[j] = y[j] + 0.5 * h * k2[j]
-        derivatives(model, tmp, p, u, k3)
+        derivatives(tmp, p, u, k3)
         for j in range(size):
             tmp[j] = y[j] + h * k3[j]
-        derivatives(model, tmp, p, u, k4)
+        derivatives(tmp, p, u, k4)
         for j in range(size):
             y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+
+
+@inline_kernel
+def _substeps_for_rate(rate, dt, max_substep):
+    """The sub-step rule: ``max(1, ceil(dt / max_substep), ceil(dt·rate / STABLE_RATE_STEP))``."""
+    by_accuracy = np.ceil(dt / max_substep)
+    by_stability = np.ceil(dt * rate / STABLE_RATE_STEP)
+    return int(max(1.0, by_accuracy, by_stability))
 
 
 @kernel
 def substep_count(model, y, p, u, dt, max_substep):
     """Number of RK4 sub-steps one member takes over ``dt``."""
-    by_accuracy = np.ceil(dt / max_substep)
-    by_stability = np.ceil(dt * stiffness_rate(model, y, p, u) / STABLE_RATE_STEP)
-    return int(max(1.0, by_accuracy, by_stability))
+    return _substeps_for_rate(stiffness_rate(model, y, p, u), dt, max_substep)
+
+
+@inline_kernel
+def _advance_model(derivatives, stiffness_rate, state, params, command, dt, max_substep, active):
+    """:func:`_advance` with one model's functions, inlined into the member loop."""
+    members, size = state.shape
+    chunks = min(members, PARALLEL_CHUNKS)
+    most = np.zeros(chunks, dtype=np.int64)
+    # Chunks so that each thread allocates its RK4 scratch once, not once per member.
+    for chunk in numba.prange(chunks):
+        k1 = np.empty(size)
+        k2 = np.empty(size)
+        k3 = np.empty(size)
+        k4 = np.empty(size)
+        tmp = np.empty(size)
+        for i in range(chunk * members // chunks, (chunk + 1) * members // chunks):
+            if active is not None:
+                if not active[i]:
+                    continue
+            y, p, u = state[i], params[i], command[i]
+            n = _substeps_for_rate(stiffness_rate(y, p, u), dt, max_substep)
+            _rk4_substeps(derivatives, y, p, u, dt / n, n, k1, k2, k3, k4, tmp)
+            most[chunk] = max(most[chunk], n)
+    return most.max()
 
 
 def _advance(model, state, params, command, dt, max_substep, active=None):
@@ -113,24 +129,51 @@ def _advance(model, state, params, command, dt, max_substep, active=None):
     Returns:
         The largest number of sub-steps any member took.
     """
-    members, size = state.shape
-    chunks = min(members, PARALLEL_CHUNKS)
-    most = np.zeros(chunks, dtype=np.int64)
-    # Chunks so that each thread allocates its RK4 scratch once, not once per member.
-    for chunk in numba.prange(chunks):
-        k1 = np.empty(size)
-        k2 = np.empty(size)
-        k3 = np.empty(size)
-        k4 = np.empty(size)
-        tmp = np.empty(size)
-        for i in range(chunk * members // chunks, (chunk + 1) * members // chunks):
-            if active is not None:
-                if not active[i]:
-                    continue
-            n = substep_count(model, state[i], params[i], command[i], dt, max_substep)
-            _rk4_substeps(model, state[i], params[i], command[i], dt / n, n, k1, k2, k3, k4, tmp)
-            most[chunk] = max(most[chunk], n)
-    return most.max()
+    # The model is chosen once per batch, and its derivative and stiffness bound are inlined into the member
+    # loop: called through the model switch, each derivative call's four array arguments cost their
+    # reference counts and a call, 116 ns a drop derivative where the inlined one takes 65.
+    if model == DROP_TEST:
+        return _advance_model(
+            drop.drop_derivatives, drop.drop_stiffness_rate, state, params, command, dt, max_substep, active
+        )
+    if model == LUMPED_MASS:
+        return _advance_model(
+            drop.lumped_derivatives, drop.lumped_stiffness_rate, state, params, command, dt, max_substep, active
+        )
+    if model == ACTUATOR:
+        return _advance_model(
+            actuator.actuator_derivatives,
+            actuator.actuator_stiffness_rate,
+            state,
+            params,
+            command,
+            dt,
+            max_substep,
+            active,
+        )
+    if model == RETRACTION:
+        return _advance_model(
+            retraction.retraction_derivatives,
+            retraction.retraction_stiffness_rate,
+            state,
+            params,
+            command,
+            dt,
+            max_substep,
+            active,
+        )
+    if model == GAS_STROKE:
+        return _advance_model(
+            strut.gas_stroke_derivatives,
+            strut.gas_stroke_stiffness_rate,
+            state,
+            params,
+            command,
+            dt,
+            max_substep,
+            active,
+        )
+    raise ValueError("unknown model id")
 
 
 # One source, two compilations: serial for small batches (no thread start-up
