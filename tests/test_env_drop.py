@@ -234,6 +234,20 @@ def test_autoreset_after_truncation_keeps_the_recording_buffer():
     np.testing.assert_array_equal(vector.core.steps, 1)
 
 
+def test_vector_info_values_are_fresh_and_the_shared_masks_read_only():
+    vector = DropTestVectorEnv(2)
+    vector.reset(seed=0)
+    first = vector.step(np.zeros((2, 1)))[4]
+    second = vector.step(np.zeros((2, 1)))[4]
+    for key in INFO_KEYS:
+        assert first[key] is not second[key] and not np.shares_memory(first[key], second[key])
+        first[key][0] = -1.0  # a user's own array: writing it changes nothing of the environment's
+        assert second[key][0] != -1.0 and vector.core.sensed[0, INFO_KEYS.index(key)] != -1.0
+        assert second["_" + key].all() and not second["_" + key].flags.writeable
+        with pytest.raises(ValueError, match="read-only"):
+            second["_" + key][0] = False
+
+
 def test_vector_disabled_mode_requires_reset_mask():
     vector = check_disabled_mode(DropTestVectorEnv)
     vector.reset(options={"reset_mask": np.array([False, True])})
