@@ -1,6 +1,8 @@
 """The drop-test environments: Gymnasium and SB3 conformance, exactness against the simulator, vector semantics."""
 
+import copy
 import math
+import pickle
 from dataclasses import replace
 
 import gymnasium as gym
@@ -246,6 +248,13 @@ def test_vector_info_values_are_fresh_and_the_shared_masks_read_only():
         assert second["_" + key].all() and not second["_" + key].flags.writeable
         with pytest.raises(ValueError, match="read-only"):
             second["_" + key][0] = False
+    # A copy keeps them so (NumPy restores the flag on pickle protocol 5 only) and continues as the original.
+    twins = pickle.loads(pickle.dumps(vector, protocol=4)), copy.deepcopy(vector)
+    expected = vector.step(np.full((2, 1), 0.5))[0]
+    for twin in twins:
+        obs, _, _, _, info = twin.step(np.full((2, 1), 0.5))
+        np.testing.assert_array_equal(obs, expected)
+        assert all(not info["_" + key].flags.writeable for key in INFO_KEYS)
 
 
 def test_vector_disabled_mode_requires_reset_mask():

@@ -33,6 +33,14 @@ def box_spaces(low, high):
     return action, observation
 
 
+def _read_only_masks(keys: int, members: int) -> tuple:
+    """``keys`` all-true ``(members,)`` bool rows, read-only: a step's ``info`` masks, made once rather than
+    one copy and a view per key every step."""
+    masks = np.ones((keys, members), dtype=np.bool_)
+    masks.flags.writeable = False
+    return tuple(masks)
+
+
 class GearEnv(gym.Env):
     """One member of a :class:`Simulator` subclass (:attr:`Simulator`) as a ``gymnasium.Env``.
 
@@ -64,8 +72,8 @@ class GearEnv(gym.Env):
         return self.core.obs[0].copy(), self.core.info(0)
 
     def step(self, action):
-        if type(action) is np.ndarray and action.shape == (1,) and action.dtype.kind == "f":
-            # The action space's own type: item() is exact in float64, as the conversion below, and cheaper.
+        if type(action) is np.ndarray and action.shape == (1,) and action.dtype.char in "efd":
+            # Half, single or double: item() is a Python float, exact as the conversion below, and cheaper.
             value = action.item()
         else:
             action = np.asarray(action, dtype=np.float64)
@@ -111,8 +119,8 @@ class GearVectorEnv(gym.vector.VectorEnv):
     """``num_envs`` members of a :class:`Simulator` subclass stepped by one batched integrator call.
 
     Gymnasium 1.x vector conventions: ``info`` as a dict of arrays with
-    ``_key`` masks (on a step where every member is present the sensed keys'
-    masks are read-only and shared between steps), ``info["metrics"]`` for
+    ``_key`` masks (a step's masks of the sensed keys are read-only and shared
+    between steps; a reset's are fresh), ``info["metrics"]`` for
     the sub-environments whose episode ended this step (in ``final_info`` with
     ``SAME_STEP``).  Sub-environment
     ``i`` reset with ``seed=s`` draws exactly as the single env's
@@ -161,12 +169,13 @@ class GearVectorEnv(gym.vector.VectorEnv):
         self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
         keys = self.core.INFO_KEYS
         self._info_names = tuple(chain.from_iterable((key, "_" + key) for key in keys))
-        # The masks of a step's info, every member present: one read-only row per key, made once, because
-        # fourteen fresh arrays a step were most of the vector step's cost at a small num_envs.
-        all_present = np.ones((len(keys), self.num_envs), dtype=np.bool_)
-        all_present.flags.writeable = False
-        self._all_present = tuple(all_present)
+        self._all_present = _read_only_masks(len(keys), self.num_envs)
         self.core.reset_members(self.core.all_members, [self.core.nominal] * self.num_envs)
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        # Unpickled or deep-copied, the shared masks come back writable (NumPy keeps the flag on protocol 5 only).
+        self._all_present = _read_only_masks(len(self._all_present), self.num_envs)
 
     def _seed(self, i, seed):
         if seed is not None or self._rngs[i] is None:
@@ -259,8 +268,8 @@ class GearVectorEnv(gym.vector.VectorEnv):
     def _sensed_info(self, mask):
         """The ``info`` of ``sensed``: the masked members' values (all by default), 0 elsewhere.
 
-        The values are fresh arrays (rows of one copy); the ``_key`` masks of a step with every member
-        present are read-only arrays shared between steps, fresh ones otherwise.
+        The values are fresh arrays (rows of one copy); with every member present the ``_key`` masks are the
+        read-only rows shared between steps (:func:`_read_only_masks`), fresh ones otherwise.
         """
         columns = self.core.sensed.T.copy()
         if mask is None:

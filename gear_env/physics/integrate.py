@@ -3,8 +3,9 @@
 One integrator serves every model.  Models are picked by an integer id so
 that the compiled integrator can be cached on disk (numba cannot cache a
 function that takes another function as an argument); the id is switched on
-once per batch, into the one member loop (:func:`_advance_model`, inlined, so
-that it may take the model's functions).  Each model provides
+once per batch, into the one member loop (:func:`_advance_model`, an inline
+kernel, so that it may take the model's functions and call them directly:
+inlined where they are inline kernels, as the drop test's are).  Each model provides
 ``derivatives(state, params, command, out)`` and ``stiffness_rate(state,
 params, command)``, the magnitude (1/s) of its fastest decaying eigenvalue.
 
@@ -41,7 +42,8 @@ PARALLEL_CHUNKS = 64
 
 @kernel
 def stiffness_rate(model, state, params, command):
-    """Dispatch to the model's ``stiffness_rate``."""
+    """Dispatch to the model's ``stiffness_rate`` (for :func:`substep_count`; a new model goes here and in
+    :func:`_advance`)."""
     if model == DROP_TEST:
         return drop.drop_stiffness_rate(state, params, command)
     elif model == LUMPED_MASS:
@@ -57,7 +59,7 @@ def stiffness_rate(model, state, params, command):
 
 @inline_kernel
 def _rk4_substeps(derivatives, y, p, u, h, n, k1, k2, k3, k4, tmp):
-    """``n`` RK4 steps of ``h`` of one member with the model's ``derivatives`` (inlined)."""
+    """``n`` RK4 steps of ``h`` of one member with the model's ``derivatives``."""
     size = y.shape[0]
     for _ in range(n):
         derivatives(y, p, u, k1)
@@ -129,9 +131,9 @@ def _advance(model, state, params, command, dt, max_substep, active=None):
     Returns:
         The largest number of sub-steps any member took.
     """
-    # The model is chosen once per batch, and its derivative and stiffness bound are inlined into the member
-    # loop: called through the model switch, each derivative call's four array arguments cost their
-    # reference counts and a call, 116 ns a drop derivative where the inlined one takes 65.
+    # The model is chosen once per batch and its derivative and stiffness bound are called directly in the
+    # member loop (inlined where they are inline kernels): through a model switch, each derivative call's
+    # four array arguments cost their reference counts and a call, 116 ns a drop derivative against 65.
     if model == DROP_TEST:
         return _advance_model(
             drop.drop_derivatives, drop.drop_stiffness_rate, state, params, command, dt, max_substep, active
@@ -184,9 +186,11 @@ advance_threaded = threaded_kernel(_advance)
 
 def advance(model, state, params, command, dt, max_substep, active=None):
     """Advance a batch by one time step in place (see :func:`_advance`); threads for large batches."""
-    if state.shape[0] >= THREADED_MIN_BATCH:
-        return advance_threaded(model, state, params, command, dt, max_substep, active)
-    return advance_serial(model, state, params, command, dt, max_substep, active)
+    compiled = advance_threaded if state.shape[0] >= THREADED_MIN_BATCH else advance_serial
+    if active is None:
+        # Omitted, not None: numba types the two apart, and each would compile every model's loop again.
+        return compiled(model, state, params, command, dt, max_substep)
+    return compiled(model, state, params, command, dt, max_substep, active)
 
 
 def trajectory(model, state, params, command, dt, max_substep, n_steps):
