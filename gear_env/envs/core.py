@@ -230,13 +230,12 @@ class Simulator:
         """Advance the masked members (all by default) one time step with the held commands."""
         advance = integrate.advance_threaded if self._threaded else integrate.advance_serial
         if mask is None:
-            advance(self.MODEL, self.state, self.params, self.command, self.dt, self.max_substep)
             mask = self.all_members
             top = self.steps[0] if self.num_members == 1 else self.steps.max()
         else:
-            advance(self.MODEL, self.state, self.params, self.command, self.dt, self.max_substep, mask)
             # Only the stepped members record: an ended one about to restart must not double the buffer.
             top = self.steps.max(where=mask, initial=0)
+        advance(self.MODEL, self.state, self.params, self.command, self.dt, self.max_substep, mask)
         if self.record and top + 1 >= self.trajectory.shape[0]:
             grown = np.zeros((2 * self.trajectory.shape[0],) + self.trajectory.shape[1:])
             grown[: self.trajectory.shape[0]] = self.trajectory

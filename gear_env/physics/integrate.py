@@ -104,9 +104,8 @@ def _advance_model(derivatives, stiffness_rate, state, params, command, dt, max_
         k4 = np.empty(size)
         tmp = np.empty(size)
         for i in range(chunk * members // chunks, (chunk + 1) * members // chunks):
-            if active is not None:
-                if not active[i]:
-                    continue
+            if not active[i]:
+                continue
             y, p, u = state[i], params[i], command[i]
             n = _substeps_for_rate(stiffness_rate(y, p, u), dt, max_substep)
             _rk4_substeps(derivatives, y, p, u, dt / n, n, k1, k2, k3, k4, tmp)
@@ -114,8 +113,8 @@ def _advance_model(derivatives, stiffness_rate, state, params, command, dt, max_
     return most.max()
 
 
-def _advance(model, state, params, command, dt, max_substep, active=None):
-    """Advance a batch (the ``active`` members, all by default) by one time step ``dt`` in place.
+def _advance(model, state, params, command, dt, max_substep, active):
+    """Advance the ``active`` members of a batch by one time step ``dt`` in place.
 
     Args:
         model: the model id (:data:`DROP_TEST`, ...).
@@ -124,9 +123,10 @@ def _advance(model, state, params, command, dt, max_substep, active=None):
         command: ``(N, n_input)`` inputs, held over the step.
         dt: the time step (s).
         max_substep: the largest RK4 step (s).
-        active: ``(N,)`` bool, the members to advance (the others keep their state), or ``None`` for all.
-            In place of a gather and scatter of the active rows, which on a vector environment's
-            autoreset step copied the whole batch's parameters.
+        active: ``(N,)`` bool, the members to advance (the others keep their state).  In place of a
+            gather and scatter of the active rows, which on a vector environment's autoreset step copied
+            the whole batch's parameters; always an array, so that each compilation of this function
+            (every model's loop) is made once, not once more for an omitted mask.
 
     Returns:
         The largest number of sub-steps any member took.
@@ -185,11 +185,11 @@ advance_threaded = threaded_kernel(_advance)
 
 
 def advance(model, state, params, command, dt, max_substep, active=None):
-    """Advance a batch by one time step in place (see :func:`_advance`); threads for large batches."""
+    """Advance a batch (the ``active`` members, all by default) by one time step in place (see
+    :func:`_advance`); threads for large batches."""
     compiled = advance_threaded if state.shape[0] >= THREADED_MIN_BATCH else advance_serial
     if active is None:
-        # Omitted, not None: numba types the two apart, and each would compile every model's loop again.
-        return compiled(model, state, params, command, dt, max_substep)
+        active = np.ones(state.shape[0], dtype=np.bool_)
     return compiled(model, state, params, command, dt, max_substep, active)
 
 
@@ -199,9 +199,10 @@ def trajectory(model, state, params, command, dt, max_substep, n_steps):
         return _trajectory_serial(model, state, params, command, dt, max_substep, n_steps)
     out = np.empty((n_steps + 1,) + state.shape)
     out[0] = state
+    every = np.ones(state.shape[0], dtype=np.bool_)
     for step in range(n_steps):
         out[step + 1] = out[step]
-        advance_threaded(model, out[step + 1], params, command, dt, max_substep)
+        advance_threaded(model, out[step + 1], params, command, dt, max_substep, every)
     return out
 
 
@@ -210,7 +211,8 @@ def _trajectory_serial(model, state, params, command, dt, max_substep, n_steps):
     # Compiled loop: a small batch would otherwise pay Python's call overhead every step.
     out = np.empty((n_steps + 1,) + state.shape)
     out[0] = state
+    every = np.ones(state.shape[0], dtype=np.bool_)
     for step in range(n_steps):
         out[step + 1] = out[step]
-        advance_serial(model, out[step + 1], params, command, dt, max_substep)
+        advance_serial(model, out[step + 1], params, command, dt, max_substep, every)
     return out
