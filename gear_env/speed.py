@@ -254,15 +254,8 @@ def autoreset_speed(size: int = 4096) -> dict:
     register_envs()
     results = {}
     for env in VERSIONS.values():
-        actions = np.full((size, 1), env.speed_action, dtype=np.float32)
-        # The autoreset step's own kernels (the integrator over the members that do not restart) compile
-        # here, not inside the timing: an episode of one step ends at once, and the next step autoresets.
-        warm = gym.make_vec(env.id, num_envs=size, max_episode_steps=1, **RANDOMIZED_RANGES[env.name])
-        warm.reset(seed=0)
-        warm.step(actions)
-        warm.step(actions)
-        warm.close()
         envs = gym.make_vec(env.id, num_envs=size, **RANDOMIZED_RANGES[env.name])
+        actions = np.full((size, 1), env.speed_action, dtype=np.float32)
         envs.reset(seed=0)
         envs.step(actions)  # compiled already; the first step's own costs stay out
         envs.reset(seed=1)
