@@ -37,7 +37,9 @@ way the speed issue measures it and the way our single environments are:
 ``gymnasium.make("Pendulum-v1")`` with its default wrappers (TimeLimit at 200
 steps, OrderEnforcing, PassiveEnvChecker), actions sampled before the
 timing, and the loop a user writes, resetting when an episode ends (one
-reset per 200 steps, inside the timing).  Every ratio (``× Pendulum-v1``, the
+reset per 200 steps, inside the timing).  It is sampled before each
+environment and after each one's autoreset timing, and the fastest sample is
+the reference (:func:`with_reference`).  Every ratio (``× Pendulum-v1``, the
 targets) divides a figure of this run by that reference of this run:
 absolute rates move from machine to machine and with the load, ratios much
 less.  :data:`TARGETS` are issue 18's and :data:`VERSION_TARGETS` issue 14's (the in-service drop's
@@ -185,16 +187,44 @@ def pendulum_rate(steps: int = 1000, repeats: int = 5) -> float:
     return rate
 
 
-def env_speed(steps: int = 1000, vector_sizes=(1, 64, 1024, 4096), vector_steps: int = 200, repeats: int = 5) -> dict:
+def with_reference(results: dict, samples: list) -> dict:
+    """``results`` with Pendulum-v1's figures first, from its ``samples`` (steps/s) taken through the run.
+
+    ``pendulum_steps_per_s``, the reference of every ratio, is the fastest sample: each figure is the best
+    of its repeats, so the reference is too, and a reference caught in one slow moment would inflate every
+    ratio (one run here measured Pendulum-v1 at 59 k steps/s against 101 k an hour before, and three targets
+    passed that fail against the faster reference).  ``pendulum_slowest_steps_per_s`` and
+    ``pendulum_samples`` say how much the machine moved during the run.
+    """
+    figures = {
+        "pendulum_steps_per_s": max(samples),
+        "pendulum_slowest_steps_per_s": min(samples),
+        "pendulum_samples": len(samples),
+    }
+    figures.update((name, value) for name, value in results.items() if name not in figures)
+    return figures
+
+
+def env_speed(
+    steps: int = 1000,
+    vector_sizes=(1, 64, 1024, 4096),
+    vector_steps: int = 200,
+    repeats: int = 5,
+    pendulum: list | None = None,
+) -> dict:
     """Steps per second of the single and vector environments of every registered environment (a dict of floats).
 
     ``DropTest-v0``'s keys are unprefixed (``single_env_steps_per_s``, ...); the
     others carry their name (``retraction_single_env_steps_per_s``, ...) and a
     later version its number too (``droptest_v1_vector_env_steps_per_s_n4096``).
+    Pendulum-v1 is sampled before each environment and after the last (appended to ``pendulum``, a fresh
+    list by default), and the results carry :func:`with_reference` of every sample in that list.
     """
     register_envs()
-    results = {"pendulum_steps_per_s": pendulum_rate(steps, repeats)}
+    pendulum = [] if pendulum is None else pendulum
+    results = {}
     for env in VERSIONS.values():
+        pendulum.append(pendulum_rate(steps, repeats))
         prefix = key_prefix(env)
         episode = env.max_episode_steps
         fixed = np.full(1, env.speed_action, dtype=np.float32)
@@ -203,9 +233,6 @@ def env_speed(steps: int = 1000, vector_sizes=(1, 64, 1024, 4096), vector_steps:
         single = gym.make(env.id)
         results[prefix + "single_env_steps_per_s"] = _single_rate(single, [fixed] * n, n, repeats)
         results[prefix + "single_env_unwrapped_steps_per_s"] = _single_rate(single.unwrapped, [fixed] * n, n, repeats)
-        results[prefix + "single_env_over_pendulum"] = (
-            results[prefix + "single_env_steps_per_s"] / results["pendulum_steps_per_s"]
-        )
         for size in vector_sizes:
             envs = gym.make_vec(env.id, num_envs=size)
             actions = np.full((size, 1), env.speed_action, dtype=np.float32)
@@ -226,7 +253,8 @@ def env_speed(steps: int = 1000, vector_sizes=(1, 64, 1024, 4096), vector_steps:
             reps = max(1, min(repeats, (episode - 10) // vector_steps))
             results[f"{prefix}vector_env_steps_per_s_n{size}"] = size * _best_rate(run, vector_steps, reps)
             envs.close()
-    return results
+    pendulum.append(pendulum_rate(steps, repeats))
+    return with_reference(results, pendulum)
 
 
 #: Scenario ranges of :func:`autoreset_speed` by environment name (each version randomizes its v0 knobs).
@@ -243,15 +271,17 @@ RANDOMIZED_RANGES = {
 }
 
 
-def autoreset_speed(size: int = 4096) -> dict:
+def autoreset_speed(size: int = 4096, pendulum: list | None = None, pendulum_steps: int = 1000) -> dict:
     """Env-steps per second of every registered id's vector environment over whole episodes with autoreset.
 
     ``size`` members with :data:`RANDOMIZED_RANGES`, the fixed ``speed_action``, metrics on; timed from the
     first reset over ``max_episode_steps + 1`` steps: every member's whole episode (terminated or truncated,
     its metrics computed) and the autoreset step that starts its next, randomized, episode.  Keys
-    ``{prefix}autoreset_env_steps_per_s_n{size}`` (:func:`key_prefix`).
+    ``{prefix}autoreset_env_steps_per_s_n{size}`` (:func:`key_prefix`), and :func:`with_reference` of
+    ``pendulum`` with a sample of ``pendulum_steps`` steps after each environment appended.
     """
     register_envs()
+    pendulum = [] if pendulum is None else pendulum
     results = {}
     for env in VERSIONS.values():
         envs = gym.make_vec(env.id, num_envs=size, **RANDOMIZED_RANGES[env.name])
@@ -265,7 +295,8 @@ def autoreset_speed(size: int = 4096) -> dict:
             envs.step(actions)
         results[f"{key_prefix(env)}autoreset_env_steps_per_s_n{size}"] = size * steps / (time.perf_counter() - start)
         envs.close()
-    return results
+        pendulum.append(pendulum_rate(pendulum_steps))
+    return with_reference(results, pendulum)
 
 
 #: Issue 18's targets: ``(figure, reference, minimum ratio, environment names)``; a reference of ``None`` is
@@ -405,9 +436,11 @@ def main(argv=None) -> dict:
         "drop_test": drop_speed(args.batch),
     }
     if not args.no_envs:
-        results["environments"] = env_speed(args.steps, args.vector_sizes, args.vector_steps, args.repeats)
+        pendulum = []
+        results["environments"] = env_speed(args.steps, args.vector_sizes, args.vector_steps, args.repeats, pendulum)
         if args.autoreset_size > 0:
-            results["environments"].update(autoreset_speed(args.autoreset_size))
+            # Its reference figures are those of every sample of the run, the environments' included.
+            results["environments"].update(autoreset_speed(args.autoreset_size, pendulum, args.steps))
         results["targets"] = check_targets(results["environments"])
     for section, values in results.items():
         if section == "targets":

@@ -3,6 +3,7 @@
 import json
 
 from gear_env import speed
+from gear_env.registry import VERSIONS
 
 
 def test_speed_benchmark_writes_its_figures(tmp_path, capsys):
@@ -36,6 +37,8 @@ def test_markdown_table_of_a_tiny_run(tmp_path):
         # A ratio to Pendulum-v1 on every steps-per-second figure, and on no other.
         assert bool(ratio.strip()) == ("steps_per_s" in name), name
     assert rows["pendulum_steps_per_s"][3].strip() == "1"
+    # Pendulum-v1 sampled before each registered id, after the last and after each autoreset timing.
+    assert results["environments"]["pendulum_samples"] == 2 * len(VERSIONS) + 1
     assert {"retraction_vector_env_steps_per_s_n2", "actuator_single_env_steps_per_s"} <= set(rows)
     # Whole episodes with autoreset for every registered id, and the targets measured at these sizes.
     assert {"autoreset_env_steps_per_s_n2", "retraction_v1_autoreset_env_steps_per_s_n2"} <= set(rows)
@@ -44,6 +47,19 @@ def test_markdown_table_of_a_tiny_run(tmp_path):
     assert ("retraction_vector_env_steps_per_s_n1", "retraction_single_env_steps_per_s") in checked
     assert all(not figure.endswith("_n4096") for figure, _ in checked)  # not measured in this run
     assert lines[end + 1] == "| Target | Ratio | Minimum | Met |"
+
+
+def test_the_reference_is_the_fastest_pendulum_sample():
+    figures = speed.with_reference({"single_env_steps_per_s": 3000.0}, [1000.0, 1500.0, 900.0])
+    assert list(figures) == ["pendulum_steps_per_s", "pendulum_slowest_steps_per_s", "pendulum_samples"] + [
+        "single_env_steps_per_s"
+    ]
+    assert (figures["pendulum_steps_per_s"], figures["pendulum_slowest_steps_per_s"]) == (1500.0, 900.0)
+    assert figures["pendulum_samples"] == 3
+    # A later call over more samples replaces the figures in place.
+    more = speed.with_reference(figures, [1000.0, 1500.0, 900.0, 1600.0])
+    assert list(more) == list(figures)
+    assert speed.check_targets(more)[0]["ratio"] == 3000.0 / 1600.0
 
 
 def test_targets_are_ratios_of_the_same_run():
