@@ -37,12 +37,15 @@ way the speed issue measures it and the way our single environments are:
 ``gymnasium.make("Pendulum-v1")`` with its default wrappers (TimeLimit at 200
 steps, OrderEnforcing, PassiveEnvChecker), actions sampled before the
 timing, and the loop a user writes, resetting when an episode ends (one
-reset per 200 steps, inside the timing).  It is sampled before each
-environment and after each one's autoreset timing, and the fastest sample is
-the reference (:func:`with_reference`).  Every ratio (``× Pendulum-v1``, the
-targets) divides a figure of this run by that reference of this run:
-absolute rates move from machine to machine and with the load, ratios much
-less.  :data:`TARGETS` are issue 18's and :data:`VERSION_TARGETS` issue 14's (the in-service drop's
+reset per 200 steps, inside the timing).  It is timed beside every figure
+(:class:`PendulumReference`): each repeat of a figure's timing is followed by
+Pendulum-v1 for as long, and the figure's ratio (``× Pendulum-v1``, the
+targets) is the median over its repeats of its rate over the mean of the
+Pendulum rates just before and after it.  This machine's speed switches
+between two levels about 1.5 apart every second or so, so a figure and a
+reference timed seconds apart can land on different levels; absolute rates
+move from machine to machine and with the load, ratios timed side by side
+much less.  :data:`TARGETS` are issue 18's and :data:`VERSION_TARGETS` issue 14's (the in-service drop's
 vector rate against the laboratory drop's), printed as pass/fail lines.
 
 Why the batch is not hundreds of times faster per drop than a single drop:
@@ -83,6 +86,79 @@ def best_time(function, repeats: int = 3) -> float:
     return min(times)
 
 
+class PendulumReference:
+    """The run's reference, Gymnasium's ``Pendulum-v1``, timed beside every figure.
+
+    :meth:`measure` times a figure's repeats, each followed by Pendulum-v1 for as long, and records the
+    figure's ratio: the median over the repeats of the figure's rate over the mean of the Pendulum
+    rates just before and after that repeat.  :attr:`samples` are the Pendulum rates (steps/s).
+    """
+
+    def __init__(self, actions: int = 200, seed: int = 0):
+        self.env = gym.make("Pendulum-v1")
+        self.env.reset(seed=seed)
+        self.env.action_space.seed(seed)
+        self._actions = [self.env.action_space.sample() for _ in range(actions)]
+        self.samples = []
+        self.ratios = {}
+        self._pendulum_rate(0.05)  # warm-up
+        self._last = self._sample(0.01)
+
+    def _pendulum_rate(self, duration: float) -> float:
+        """Steps per second over whole passes of the sampled actions lasting at least ``duration`` s."""
+        env, steps = self.env, 0
+        start = time.perf_counter()
+        while True:
+            for action in self._actions:
+                _, _, terminated, truncated, _ = env.step(action)
+                if terminated or truncated:
+                    env.reset()
+            steps += len(self._actions)
+            elapsed = time.perf_counter() - start
+            if elapsed >= duration:
+                return steps / elapsed
+
+    def _sample(self, duration: float) -> float:
+        rate = self._pendulum_rate(duration)
+        self.samples.append(rate)
+        return rate
+
+    def measure(self, name: str, run, steps: int, repeats: int, prepare=None) -> float:
+        """The best rate of ``repeats`` timings of ``run`` (``steps`` steps each); its ratio goes to :attr:`ratios`.
+
+        ``prepare``, if given, is called before each timing, untimed.
+        """
+        rates, ratios = [], []
+        for _ in range(repeats):
+            if prepare is not None:
+                prepare()
+            start = time.perf_counter()
+            run()
+            elapsed = time.perf_counter() - start
+            after = self._sample(elapsed)
+            rates.append(steps / elapsed)
+            ratios.append(rates[-1] / (0.5 * (self._last + after)))
+            self._last = after
+        self.ratios[name] = float(np.median(ratios))
+        return max(rates)
+
+    def figures(self) -> dict:
+        """Pendulum-v1's own figures: the fastest and slowest sample (steps/s) and their number."""
+        return {
+            "pendulum_steps_per_s": max(self.samples),
+            "pendulum_slowest_steps_per_s": min(self.samples),
+            "pendulum_samples": len(self.samples),
+        }
+
+    def all_ratios(self) -> dict:
+        """Every figure's ratio, Pendulum-v1's own first (1, and the slowest sample over the fastest)."""
+        slowest = min(self.samples) / max(self.samples)
+        return {"pendulum_steps_per_s": 1.0, "pendulum_slowest_steps_per_s": slowest, **self.ratios}
+
+    def close(self):
+        self.env.close()
+
+
 def randomized_drops(count: int, seed: int = 0):
     """``count`` drop tests with sink rates 6–12 ft/s and masses ±20 % about the paper's."""
     rng = np.random.default_rng(seed)
@@ -101,7 +177,11 @@ def _batch(configs):
     return state, params, command
 
 
-def drop_speed(batch_size: int = 4096) -> dict:
+def drop_speed(batch_size: int = 4096, reference: PendulumReference | None = None) -> dict:
+    """Timings of the passive drop test: one simulation, ``solve_ivp``, the core on one drop and a batch.
+
+    With a ``reference``, the batch is timed beside Pendulum-v1 and its ``batch_env_steps_per_s`` gets a ratio.
+    """
     config = presets.F15_DROP_TEST
     n_steps = int(round(config.duration / config.time_step))
     simulate.drop_test(config)  # compile
@@ -130,7 +210,11 @@ def drop_speed(batch_size: int = 4096) -> dict:
     integrate_batch(*one)
     integrate_batch(*many)
     single_core = best_time(lambda: integrate_batch(*one))
-    batch_total = best_time(lambda: integrate_batch(*many), repeats=2)
+    work = batch_size * n_steps
+    if reference is None:
+        batch_total = best_time(lambda: integrate_batch(*many), repeats=2)
+    else:
+        batch_total = work / reference.measure("batch_env_steps_per_s", lambda: integrate_batch(*many), work, 2)
     per_drop = batch_total / batch_size
     return {
         "drop_duration_s": config.duration,
@@ -144,95 +228,68 @@ def drop_speed(batch_size: int = 4096) -> dict:
         "core_batch_total_s": batch_total,
         "core_batch_per_drop_s": per_drop,
         "batch_speedup_per_drop": single_core / per_drop,
-        "batch_env_steps_per_s": batch_size * n_steps / batch_total,
+        "batch_env_steps_per_s": work / batch_total,
     }
 
 
-def _best_rate(run, steps: int, repeats: int) -> float:
-    best = 0.0
-    for _ in range(repeats):
-        start = time.perf_counter()
-        run()
-        best = max(best, steps / (time.perf_counter() - start))
-    return best
-
-
-def _single_rate(env, actions, steps: int, repeats: int) -> float:
+def _single_rate(reference, name, env, actions, steps: int, repeats: int) -> float:
     def run():
         env.reset(seed=0)
         for k in range(steps):
             env.step(actions[k])
 
     run()  # warm-up
-    return _best_rate(run, steps, repeats)
+    return reference.measure(name, run, steps, repeats)
 
 
-def pendulum_rate(steps: int = 1000, repeats: int = 5) -> float:
-    """Steps per second of ``gymnasium.make("Pendulum-v1")`` with pre-sampled actions, resetting at episode ends."""
-    pendulum = gym.make("Pendulum-v1")
-    pendulum.reset(seed=0)
-    pendulum.action_space.seed(0)
-    sampled = [pendulum.action_space.sample() for _ in range(steps)]
+def _episode_chunks(envs, actions, episode: int, chunk: int):
+    """``(prepare, run)``: ``run`` steps ``envs`` ``chunk`` times inside one episode, no autoreset in it;
+    ``prepare`` (untimed) starts a fresh episode, reset and 10 steps, when the next chunk would reach its end."""
+    stepped = episode
+
+    def prepare():
+        nonlocal stepped
+        if stepped + chunk >= episode:
+            envs.reset(seed=0)
+            for _ in range(10):
+                envs.step(actions)
+            stepped = 10
+        stepped += chunk
 
     def run():
-        pendulum.reset(seed=0)
-        for action in sampled:
-            _, _, terminated, truncated, _ = pendulum.step(action)
-            if terminated or truncated:
-                pendulum.reset()
+        for _ in range(chunk):
+            envs.step(actions)
 
-    run()  # warm-up
-    rate = _best_rate(run, steps, repeats)
-    pendulum.close()
-    return rate
-
-
-def with_reference(results: dict, samples: list) -> dict:
-    """``results`` with Pendulum-v1's figures first, from its ``samples`` (steps/s) taken through the run.
-
-    ``pendulum_steps_per_s``, the reference of every ratio, is the fastest sample: each figure is the best
-    of its repeats, so the reference is too, and a reference caught in one slow moment would inflate every
-    ratio (one run here measured Pendulum-v1 at 59 k steps/s against 101 k an hour before, and three targets
-    passed that fail against the faster reference).  ``pendulum_slowest_steps_per_s`` and
-    ``pendulum_samples`` say how much the machine moved during the run.
-    """
-    figures = {
-        "pendulum_steps_per_s": max(samples),
-        "pendulum_slowest_steps_per_s": min(samples),
-        "pendulum_samples": len(samples),
-    }
-    figures.update((name, value) for name, value in results.items() if name not in figures)
-    return figures
+    return prepare, run
 
 
 def env_speed(
     steps: int = 1000,
     vector_sizes=(1, 64, 1024, 4096),
-    vector_steps: int = 200,
-    repeats: int = 5,
-    pendulum: list | None = None,
+    vector_steps: int = 100,
+    repeats: int = 9,
+    reference: PendulumReference | None = None,
 ) -> dict:
     """Steps per second of the single and vector environments of every registered environment (a dict of floats).
 
     ``DropTest-v0``'s keys are unprefixed (``single_env_steps_per_s``, ...); the
     others carry their name (``retraction_single_env_steps_per_s``, ...) and a
     later version its number too (``droptest_v1_vector_env_steps_per_s_n4096``).
-    Pendulum-v1 is sampled before each environment and after the last (appended to ``pendulum``, a fresh
-    list by default), and the results carry :func:`with_reference` of every sample in that list.
+    Each figure is timed beside Pendulum-v1 by ``reference`` (a new :class:`PendulumReference` by
+    default), which records the figures' ratios.
     """
     register_envs()
-    pendulum = [] if pendulum is None else pendulum
+    reference = PendulumReference() if reference is None else reference
     results = {}
     for env in VERSIONS.values():
-        pendulum.append(pendulum_rate(steps, repeats))
         prefix = key_prefix(env)
         episode = env.max_episode_steps
         fixed = np.full(1, env.speed_action, dtype=np.float32)
         # Keep ``n`` inside one episode, so that no reset is timed.
         n = min(steps, episode - 1)
         single = gym.make(env.id)
-        results[prefix + "single_env_steps_per_s"] = _single_rate(single, [fixed] * n, n, repeats)
-        results[prefix + "single_env_unwrapped_steps_per_s"] = _single_rate(single.unwrapped, [fixed] * n, n, repeats)
+        for key, timed in (("single_env_steps_per_s", single), ("single_env_unwrapped_steps_per_s", single.unwrapped)):
+            results[prefix + key] = _single_rate(reference, prefix + key, timed, [fixed] * n, n, repeats)
         for size in vector_sizes:
             envs = gym.make_vec(env.id, num_envs=size)
             actions = np.full((size, 1), env.speed_action, dtype=np.float32)
@@ -241,20 +298,12 @@ def env_speed(
             envs.reset(seed=0)
             for _ in range(episode):
                 envs.step(actions)
-            envs.reset(seed=0)
-            for _ in range(10):
-                envs.step(actions)
-
-            def run(envs=envs, actions=actions):
-                for _ in range(vector_steps):
-                    envs.step(actions)
-
-            # 10 + reps·vector_steps stays inside the episode: no autoreset inside the timing.
-            reps = max(1, min(repeats, (episode - 10) // vector_steps))
-            results[f"{prefix}vector_env_steps_per_s_n{size}"] = size * _best_rate(run, vector_steps, reps)
+            chunk = min(vector_steps, episode - 11)
+            prepare, run = _episode_chunks(envs, actions, episode, chunk)
+            name = f"{prefix}vector_env_steps_per_s_n{size}"
+            results[name] = reference.measure(name, run, size * chunk, repeats, prepare)
             envs.close()
-    pendulum.append(pendulum_rate(steps, repeats))
-    return with_reference(results, pendulum)
+    return results
 
 
 #: Scenario ranges of :func:`autoreset_speed` by environment name (each version randomizes its v0 knobs).
@@ -271,17 +320,17 @@ RANDOMIZED_RANGES = {
 }
 
 
-def autoreset_speed(size: int = 4096, pendulum: list | None = None, pendulum_steps: int = 1000) -> dict:
+def autoreset_speed(size: int = 4096, reference: PendulumReference | None = None) -> dict:
     """Env-steps per second of every registered id's vector environment over whole episodes with autoreset.
 
     ``size`` members with :data:`RANDOMIZED_RANGES`, the fixed ``speed_action``, metrics on; timed from the
     first reset over ``max_episode_steps + 1`` steps: every member's whole episode (terminated or truncated,
     its metrics computed) and the autoreset step that starts its next, randomized, episode.  Keys
-    ``{prefix}autoreset_env_steps_per_s_n{size}`` (:func:`key_prefix`), and :func:`with_reference` of
-    ``pendulum`` with a sample of ``pendulum_steps`` steps after each environment appended.
+    ``{prefix}autoreset_env_steps_per_s_n{size}`` (:func:`key_prefix`), each timed once beside Pendulum-v1
+    by ``reference`` (a new :class:`PendulumReference` by default).
     """
     register_envs()
-    pendulum = [] if pendulum is None else pendulum
+    reference = PendulumReference() if reference is None else reference
     results = {}
     for env in VERSIONS.values():
         envs = gym.make_vec(env.id, num_envs=size, **RANDOMIZED_RANGES[env.name])
@@ -290,13 +339,15 @@ def autoreset_speed(size: int = 4096, pendulum: list | None = None, pendulum_ste
         envs.step(actions)  # compiled already; the first step's own costs stay out
         envs.reset(seed=1)
         steps = env.max_episode_steps + 1
-        start = time.perf_counter()
-        for _ in range(steps):
-            envs.step(actions)
-        results[f"{key_prefix(env)}autoreset_env_steps_per_s_n{size}"] = size * steps / (time.perf_counter() - start)
+
+        def run(envs=envs, actions=actions, steps=steps):
+            for _ in range(steps):
+                envs.step(actions)
+
+        name = f"{key_prefix(env)}autoreset_env_steps_per_s_n{size}"
+        results[name] = reference.measure(name, run, size * steps, 1)
         envs.close()
-        pendulum.append(pendulum_rate(pendulum_steps))
-    return with_reference(results, pendulum)
+    return results
 
 
 #: Issue 18's targets: ``(figure, reference, minimum ratio, environment names)``; a reference of ``None`` is
@@ -314,12 +365,14 @@ TARGETS = (
 VERSION_TARGETS = (("droptest_v1_vector_env_steps_per_s_n4096", "vector_env_steps_per_s_n4096", 0.5),)
 
 
-def check_targets(environments: dict) -> list:
+def check_targets(ratios: dict) -> list:
     """Each measured target of :data:`TARGETS` for every registered id, then of :data:`VERSION_TARGETS`:
     ``{figure, reference, ratio, minimum, passed}``.
 
-    ``environments`` is :func:`env_speed`'s result (and :func:`autoreset_speed`'s); a figure it lacks (a
-    batch size not measured) is skipped.
+    ``ratios`` are the figures' ratios to Pendulum-v1 (:meth:`PendulumReference.all_ratios`, Pendulum's
+    own 1), so a target between two figures is the ratio of their ratios: each timed beside Pendulum-v1,
+    the machine's changes of speed between the two timings cancel.  A figure it lacks (a batch size not
+    measured) is skipped.
     """
     pairs = []
     for env in VERSIONS.values():
@@ -330,9 +383,9 @@ def check_targets(environments: dict) -> list:
                 pairs.append((figure.format(p=prefix), reference, minimum))
     checks = []
     for figure, reference, minimum in pairs + list(VERSION_TARGETS):
-        if figure not in environments or reference not in environments:
+        if figure not in ratios or reference not in ratios:
             continue
-        ratio = environments[figure] / environments[reference]
+        ratio = ratios[figure] / ratios[reference]
         checks.append(
             {"figure": figure, "reference": reference, "ratio": ratio, "minimum": minimum, "passed": ratio >= minimum}
         )
@@ -369,25 +422,31 @@ def markdown_table(results: dict, command: str, date: str | None = None, cpu: st
     """The Markdown of :func:`write_markdown`: a provenance line, then every measured figure.
 
     One row per figure of every section but ``machine`` (whose facts are in the
-    provenance line), with its ratio to ``pendulum_steps_per_s`` where the figure
-    is a steps-per-second figure and Pendulum-v1 was measured.
+    provenance line) and ``ratios``, with its ratio to Pendulum-v1 (``ratios``) where
+    one was measured.
     """
     machine = results.get("machine", {})
     date = datetime.date.today().isoformat() if date is None else date
     cpu = cpu_model() if cpu is None else cpu
-    pendulum = results.get("environments", {}).get("pendulum_steps_per_s")
+    ratios = results.get("ratios", {})
+    how = (
+        " × Pendulum-v1: the median over a figure's repeats of its rate over Pendulum-v1's timed just before and"
+        " after it."
+        if ratios
+        else ""
+    )
     lines = [
         f"Measured by `{command}` on {date}: {cpu}, {machine.get('cpus', os.cpu_count())} cores, "
-        f"Python {machine.get('python', platform.python_version())}.",
+        f"Python {machine.get('python', platform.python_version())}.{how}",
         "",
         "| Section | Figure | Value | × Pendulum-v1 |",
         "|---|---|--:|--:|",
     ]
     for section, values in results.items():
-        if section in ("machine", "targets"):
+        if section in ("machine", "ratios", "targets"):
             continue
         for name, value in values.items():
-            ratio = f"{value / pendulum:,.3g}" if pendulum and "steps_per_s" in name else ""
+            ratio = f"{ratios[name]:,.3g}" if name in ratios else ""
             lines.append(f"| {section} | `{name}` | {_format(value)} | {ratio} |")
     if results.get("targets"):
         lines += ["", "| Target | Ratio | Minimum | Met |", "|---|--:|--:|---|"]
@@ -422,8 +481,8 @@ def main(argv=None) -> dict:
     parser.add_argument(
         "--vector-sizes", type=_sizes, default=(1, 64, 1024, 4096), help="vector batch sizes (default: 1,64,1024,4096)"
     )
-    parser.add_argument("--vector-steps", type=int, default=200, help="vector steps timed (default: 200)")
-    parser.add_argument("--repeats", type=int, default=5, help="repeats of each environment timing (default: 5)")
+    parser.add_argument("--vector-steps", type=int, default=100, help="vector steps timed (default: 100)")
+    parser.add_argument("--repeats", type=int, default=9, help="repeats of each environment timing (default: 9)")
     parser.add_argument(
         "--autoreset-size",
         type=int,
@@ -431,17 +490,20 @@ def main(argv=None) -> dict:
         help="vector size of the whole-episode autoreset timing, 0 to skip it (default: 4096)",
     )
     args = parser.parse_args(argv)
+    # The reference is timed beside every rate, the core batch's included; with no environments, no ratios.
+    reference = None if args.no_envs else PendulumReference()
     results = {
         "machine": {"cpus": os.cpu_count(), "python": platform.python_version(), "processor": platform.machine()},
-        "drop_test": drop_speed(args.batch),
+        "drop_test": drop_speed(args.batch, reference),
     }
     if not args.no_envs:
-        pendulum = []
-        results["environments"] = env_speed(args.steps, args.vector_sizes, args.vector_steps, args.repeats, pendulum)
+        environments = env_speed(args.steps, args.vector_sizes, args.vector_steps, args.repeats, reference)
         if args.autoreset_size > 0:
-            # Its reference figures are those of every sample of the run, the environments' included.
-            results["environments"].update(autoreset_speed(args.autoreset_size, pendulum, args.steps))
-        results["targets"] = check_targets(results["environments"])
+            environments.update(autoreset_speed(args.autoreset_size, reference))
+        results["environments"] = {**reference.figures(), **environments}
+        results["ratios"] = reference.all_ratios()
+        results["targets"] = check_targets(results["ratios"])
+        reference.close()
     for section, values in results.items():
         if section == "targets":
             continue

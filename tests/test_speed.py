@@ -37,8 +37,9 @@ def test_markdown_table_of_a_tiny_run(tmp_path):
         # A ratio to Pendulum-v1 on every steps-per-second figure, and on no other.
         assert bool(ratio.strip()) == ("steps_per_s" in name), name
     assert rows["pendulum_steps_per_s"][3].strip() == "1"
-    # Pendulum-v1 sampled before each registered id, after the last and after each autoreset timing.
-    assert results["environments"]["pendulum_samples"] == 2 * len(VERSIONS) + 1
+    # Every rate has its ratio, timed beside Pendulum-v1; Pendulum's own samples are counted.
+    assert {name for name in rows if "steps_per_s" in name} == set(results["ratios"])
+    assert results["environments"]["pendulum_samples"] > len(VERSIONS)
     assert {"retraction_vector_env_steps_per_s_n2", "actuator_single_env_steps_per_s"} <= set(rows)
     # Whole episodes with autoreset for every registered id, and the targets measured at these sizes.
     assert {"autoreset_env_steps_per_s_n2", "retraction_v1_autoreset_env_steps_per_s_n2"} <= set(rows)
@@ -49,17 +50,27 @@ def test_markdown_table_of_a_tiny_run(tmp_path):
     assert lines[end + 1] == "| Target | Ratio | Minimum | Met |"
 
 
-def test_the_reference_is_the_fastest_pendulum_sample():
-    figures = speed.with_reference({"single_env_steps_per_s": 3000.0}, [1000.0, 1500.0, 900.0])
-    assert list(figures) == ["pendulum_steps_per_s", "pendulum_slowest_steps_per_s", "pendulum_samples"] + [
-        "single_env_steps_per_s"
-    ]
-    assert (figures["pendulum_steps_per_s"], figures["pendulum_slowest_steps_per_s"]) == (1500.0, 900.0)
-    assert figures["pendulum_samples"] == 3
-    # A later call over more samples replaces the figures in place.
-    more = speed.with_reference(figures, [1000.0, 1500.0, 900.0, 1600.0])
-    assert list(more) == list(figures)
-    assert speed.check_targets(more)[0]["ratio"] == 3000.0 / 1600.0
+def test_a_ratio_pairs_each_repeat_with_the_pendulum_timings_beside_it(monkeypatch):
+    reference = speed.PendulumReference()
+    # Pendulum-v1 at 100 steps/s before the first repeat, then 300 and 100 after the repeats; each repeat
+    # takes 0.5 s of the fake clock for 100 steps (200 steps/s).
+    reference._last = 100.0
+    after = iter([300.0, 100.0, 100.0])
+    monkeypatch.setattr(reference, "_pendulum_rate", lambda duration: next(after))
+    clock = iter([0.0, 0.5, 1.0, 1.5, 2.0, 2.5])
+    monkeypatch.setattr(speed.time, "perf_counter", lambda: next(clock))
+    assert reference.measure("figure", lambda: None, 100, 3) == 200.0
+    # Repeat ratios 200/200, 200/200 and 200/100: the median is 1, where the best rate over the fastest
+    # Pendulum sample would say 0.67 and over the slowest 2.
+    assert reference.ratios == {"figure": 1.0}
+    assert reference.samples[-3:] == [300.0, 100.0, 100.0]
+    figures = reference.figures()
+    assert figures["pendulum_steps_per_s"] == max(reference.samples)
+    assert figures["pendulum_samples"] == len(reference.samples)
+    ratios = reference.all_ratios()
+    assert list(ratios)[:2] == ["pendulum_steps_per_s", "pendulum_slowest_steps_per_s"]
+    assert ratios["pendulum_steps_per_s"] == 1.0 and ratios["figure"] == 1.0
+    reference.close()
 
 
 def test_targets_are_ratios_of_the_same_run():
