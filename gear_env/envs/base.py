@@ -149,14 +149,16 @@ class GearVectorEnv(gym.vector.VectorEnv):
         self.render_mode = render_mode
         config = self.Simulator.DEFAULT_CONFIG if config is None else config
         duration_steps = self.Simulator.duration_steps_for(config)
-        self.max_episode_steps = duration_steps if max_episode_steps is None else int(max_episode_steps)
-        if self.max_episode_steps < 1:
+        steps = duration_steps if max_episode_steps is None else int(max_episode_steps)
+        if steps < 1:
             raise ValueError(f"max_episode_steps must be positive, got {max_episode_steps!r}")
+        # A 0-d array: comparing the step counts with it is a third of the cost of comparing with a Python int.
+        self._max_steps = np.array(steps, dtype=np.int64)
         self.core = self.Simulator(
             num_envs,
             config,
             record=record_metrics,
-            capacity=max(self.max_episode_steps, duration_steps) + 1,
+            capacity=max(steps, duration_steps) + 1,
             **kwargs,
         )
         self.num_envs = self.core.num_members
@@ -169,9 +171,12 @@ class GearVectorEnv(gym.vector.VectorEnv):
         keys = self.core.INFO_KEYS
         self._info_names = tuple((key, "_" + key) for key in keys)
         self._all_present = _read_only_masks(len(keys), self.num_envs)
-        # A 0-d array: comparing the step counts with it is a third of the cost of comparing with a Python int.
-        self._max_steps = np.array(self.max_episode_steps, dtype=np.int64)
         self.core.reset_members(self.core.all_members, [self.core.nominal] * self.num_envs)
+
+    @property
+    def max_episode_steps(self) -> int:
+        """Steps after which a sub-environment truncates itself."""
+        return int(self._max_steps)
 
     def __setstate__(self, state):
         self.__dict__.update(state)
