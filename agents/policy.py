@@ -235,7 +235,7 @@ class AgentPolicy:
         if self.residual is not None:  # base controller + scale x the policy's correction
             from agents.residual import ResidualController, make_base, num_features
 
-            base = make_base(self.env_name, self.residual, config, **calibration)
+            base = make_base(self.env_id, self.residual, config, **calibration)
             features = bool(self.residual.get("features"))
             raw = self.residual.get("raw", True)
             observed = int(np.prod(self.observation_space.shape))

@@ -33,9 +33,11 @@ import copy
 import numpy as np
 
 from baselines.controller import Controller, make_controller
+from gear_env import registry
 
 __all__ = [
     "BaseTwin",
+    "base_design_config",
     "ResidualController",
     "ResidualVecEnv",
     "knob_values",
@@ -196,9 +198,27 @@ def _shadow(base: Controller) -> Controller:
     return twin
 
 
-def make_base(env_name: str, spec: dict, config, **calibration) -> Controller:
-    """The base controller of ``spec`` designed on ``config`` with the sensor ``calibration`` (as the benchmark)."""
-    return make_controller(env_name, spec["base"], config, **calibration, **dict(spec.get("base_kwargs") or {}))
+def base_design_config(env: str, config):
+    """The config a residual policy's base controller is designed on, for the environment ``env`` (a name or a
+    registered id) running ``config``.
+
+    As the benchmark designs the controllers its in-service suites run (``Suite.design_config``): a later
+    version's own default preset (the in-service drop of ``gear_env/DropTest-v1``) gets the controllers designed
+    on the ``-v0`` default preset (the laboratory drop), the base the trained policy corrects when the benchmark
+    scores it.  Any other config (and any config of a name, which is its ``-v0``) is designed on itself.
+    """
+    version = registry.spec(env)
+    if version.version > 0 and config == version.default_config:
+        return registry.ENVS[version.name].default_config
+    return config
+
+
+def make_base(env: str, spec: dict, config, **calibration) -> Controller:
+    """The base controller of ``spec`` for ``env`` (a name or a registered id) running ``config``, designed as the
+    benchmark designs it (:func:`base_design_config`) with the sensor ``calibration``."""
+    design = base_design_config(env, config)
+    kwargs = dict(spec.get("base_kwargs") or {})
+    return make_controller(registry.spec(env).name, spec["base"], design, **calibration, **kwargs)
 
 
 def knob_values(knob: dict, correction) -> np.ndarray:

@@ -217,7 +217,7 @@ def make_vec_env(
     """The native vector env as an SB3 ``VecEnv`` (``SAME_STEP`` autoreset) under ``VecMonitor``.
 
     With ``residual`` (:func:`agents.residual.residual_spec`), actions are corrections to the base
-    controller, designed as the benchmark designs it (:func:`base_design_config`) with the benchmark's
+    controller, designed as the benchmark designs it (:func:`agents.residual.base_design_config`) with the benchmark's
     calibration of the vector env's config (:class:`agents.residual.ResidualVecEnv`, directly on the
     raw-observation env).
     """
@@ -236,35 +236,18 @@ def make_vec_env(
         from agents.residual import ResidualVecEnv, make_base
 
         calibration = controller_calibration(env_id, env_kwargs, vec.config)
-        design = base_design_config(env_id, vec.config)
-        base = make_base(env_name(env_id), residual, design, **calibration)
+        base = make_base(env_id, residual, vec.config, **calibration)
         features, shaping = bool(residual.get("features")), residual.get("shaping")
         twin = None
         if (shaping or {}).get("base_difference"):  # the base alone on the same scenarios, for the difference reward
             from agents.residual import BaseTwin
 
             twin_env = gym.make_vec(env_id, num_envs=n_envs, autoreset_mode=AutoresetMode.DISABLED, **kwargs)
-            twin = BaseTwin(twin_env.core, make_base(env_name(env_id), residual, design, **calibration))
+            twin = BaseTwin(twin_env.core, make_base(env_id, residual, vec.config, **calibration))
         gate = residual.get("gate")
         venv = ResidualVecEnv(venv, base, residual["scale"], features=features, shaping=shaping, gate=gate, twin=twin,
                               knob=residual.get("knob"), raw=residual.get("raw", True))  # fmt: skip
     return VecMonitor(venv)
-
-
-def base_design_config(env_id: str, config):
-    """The config a residual policy's base controller is designed on when training on ``env_id`` with ``config``.
-
-    As the benchmark designs the controllers its in-service suites run (``Suite.design_config``): a later
-    version's own default preset (the in-service drop of ``DropTest-v1``) gets the controllers designed on
-    the ``-v0`` default preset (the laboratory drop), the base the trained policy corrects when the
-    benchmark scores it.  Any other config is designed on itself.
-    """
-    from gear_env.registry import ENVS, spec
-
-    env = spec(env_id)
-    if env.version > 0 and config == env.default_config:
-        return ENVS[env.name].default_config
-    return config
 
 
 def controller_calibration(env_id: str, env_kwargs: dict, config) -> dict:

@@ -110,19 +110,23 @@ def test_zero_residual_training_env_reproduces_the_base_controller():
 @pytest.mark.parametrize("base", ["metering_pin", "lqr_kalman"])
 def test_in_service_training_corrects_the_base_the_benchmark_scores(base):
     """On DropTest-v1 the training env's base is the benchmark's in-service one, designed on the laboratory drop
-    (``Suite.design_config``), not on the in-service plant: the policy learns to correct what it is scored with."""
+    (``Suite.design_config``), not on the in-service plant: the policy learns to correct what it is scored with.
+    A base made for the id on the in-service preset (as a user deploying on that env would) is the same one."""
     suite = next(s for s in benchmark.ENVS["DropTest"].suites if s.name == "in_service_nominal")
     assert suite.design is not suite.config
     env_id, n = suite.env_spec("DropTest").id, 2
-    kwargs = {"max_episode_steps": 40}
-    venv = agent_train.make_vec_env(env_id, n, kwargs, residual=residual_spec(base, 0.2))
+    calibration = benchmark.ENVS["DropTest"].calibration(suite)
+    venv = agent_train.make_vec_env(env_id, n, {"max_episode_steps": 40}, residual=residual_spec(base, 0.2))
     assert venv.venv.unwrapped.env.config == suite.config
-    reference = make_controller("DropTest", base, suite.design, **benchmark.ENVS["DropTest"].calibration(suite))
+    reference = make_controller("DropTest", base, suite.design, **calibration)
+    deployed = make_base(env_id, residual_spec(base, 0.2), suite.config, **calibration)
     reference.reset(n)
+    deployed.reset(n)
     venv.seed(3)
     obs = venv.reset()
     for _ in range(30):
         expected = reference.act(obs)
+        np.testing.assert_array_equal(deployed.act(obs), expected)
         obs, _, _, infos = venv.step(np.zeros((n, 1), dtype=np.float32))
         np.testing.assert_array_equal(np.array([i["base_action"] for i in infos]), expected)
     venv.close()
