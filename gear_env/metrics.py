@@ -246,7 +246,7 @@ def drop_metrics(
     )
 
 
-def retraction_metrics(time, series, config: RetractionConfig) -> dict:
+def retraction_metrics(time, series, config: RetractionConfig, lock_limit: float | None = None) -> dict:
     """Figures of merit of a retraction from its ``angle``, ``actuator_force`` and ``stroke`` series.
 
     ``retraction_time`` (s, first time ``θ`` reaches ``θ_up``, interpolated; NaN
@@ -255,9 +255,9 @@ def retraction_metrics(time, series, config: RetractionConfig) -> dict:
     ``retraction_work`` (J, ``∫F dy`` up to the up-lock, trapezoidal).  With a
     ``peak_lock_torque`` series (the latched up-lock of MODEL.md section 9, its
     running peak held within the integration), also ``peak_lock_torque`` (N·m,
-    over the whole run), ``lock_torque_limit`` (N·m, the hook's design limit,
-    :func:`gear_env.physics.retraction.lock_torque_limit`) and ``lock_overload``
-    (the peak above the limit).
+    over the whole run), ``lock_torque_limit`` (N·m: ``lock_limit``, by default the hook's design limit
+    :func:`gear_env.physics.retraction.lock_torque_limit` of ``config``) and ``lock_overload``
+    (``True`` when the peak is above that limit).
     """
     angle = series["angle"]
     up = config.geometry.up_lock_angle
@@ -288,6 +288,6 @@ def retraction_metrics(time, series, config: RetractionConfig) -> dict:
         from gear_env.physics.retraction import lock_torque_limit  # the physics imports the params, not this module
 
         peak = float(np.max(series["peak_lock_torque"]))
-        limit = lock_torque_limit(config)
+        limit = lock_torque_limit(config) if lock_limit is None else float(lock_limit)
         result.update(peak_lock_torque=peak, lock_torque_limit=limit, lock_overload=bool(peak > limit))
     return result

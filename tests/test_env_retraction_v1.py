@@ -200,6 +200,16 @@ def test_lock_penalty_charges_the_excess_once():
     assert peak > 5000.0  # full input slams the hook
     assert rewards.sum() == pytest.approx(-5.0 * (peak - 1000.0) / 1000.0, rel=1e-12)
     assert (rewards <= 0.0).all()
+    assert info["metrics"]["lock_torque_limit"] == 1000.0
+
+
+def test_metrics_count_the_overload_from_the_envs_own_limit():
+    # The full input's peak (about 10 kN·m) is above the config's limit (5.94 kN·m) but below this env's.
+    env = RetractionInServiceEnv(lock_torque_limit=20e3)
+    env.reset(seed=0)
+    _, info, terminated = run_inputs(env, [1.0] * 1200)
+    assert terminated and rt.lock_torque_limit(env.config) < info["peak_lock_torque"] < 20e3
+    assert info["metrics"]["lock_torque_limit"] == 20e3 and not info["metrics"]["lock_overload"]
 
 
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])

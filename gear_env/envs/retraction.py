@@ -420,6 +420,9 @@ class RetractionSimulator(Simulator):
 
     NAME, DEFAULT_CONFIG, MODEL, STATE = "retraction", presets.F15_RETRACTION, integrate.RETRACTION, rt.RETRACTION_STATE
     KNOBS, KNOB_RANGES, INFO_KEYS, RECORD, OBS_LOW, OBS_HIGH = KNOBS, KNOB_RANGES, INFO_KEYS, RECORD, OBS_LOW, OBS_HIGH
+    #: The up-lock hook's torque limit (N·m) of the metrics' ``lock_overload``; ``None``: the config's (v0 records no
+    #: hook torque).
+    lock_torque_limit = None
 
     def __init__(
         self,
@@ -559,7 +562,7 @@ class RetractionSimulator(Simulator):
     def _episode_metrics(self, i, time, series):
         """:func:`gear_env.simulate.retraction`'s metrics of the episode, the force RMS error and peak pressure."""
         columns = {name: series[:, k] for k, name in enumerate(self.RECORD)}
-        result = retraction_metrics(time, columns, self.configs[i])
+        result = retraction_metrics(time, columns, self.configs[i], self.lock_torque_limit)
         error = columns["actuator_force"] - columns["reference_force"]
         if "latched" in columns and columns["latched"].any():  # in service: the path up to the hook's capture
             error = error[: int(np.argmax(columns["latched"] > 0.0)) + 1]
@@ -789,8 +792,8 @@ class RetractionInServiceEnv(RetractionEnv):
     ## Information
 
     v0's keys and ``latched`` (0 or 1), ``lock_torque`` and ``peak_lock_torque`` (N·m) every step.  The
-    ``metrics`` add ``peak_lock_torque`` (N·m), ``lock_torque_limit`` (N·m) and ``lock_overload`` (the peak above
-    it); ``force_rms_error`` is over the samples up to the hook's capture, ``peak_pressure`` over the episode.
+    ``metrics`` add ``peak_lock_torque`` (N·m), ``lock_torque_limit`` (N·m, the limit the penalty counts from) and
+    ``lock_overload`` (``True`` when the peak is above it); ``force_rms_error`` is over the samples up to the hook's capture, ``peak_pressure`` over the episode.
 
     ## Arguments
 

@@ -68,7 +68,8 @@ def retraction(
         also give the series ``latched`` (bool), ``lock_time`` (s since the hook closed, 0 before),
         ``lock_torque`` and ``peak_lock_torque`` (N·m, the hook's torque and its running peak, held within
         the integration's sub-steps), and the metrics ``peak_lock_torque`` (N·m), ``lock_torque_limit``
-        (N·m, :func:`gear_env.physics.retraction.lock_torque_limit`) and ``lock_overload`` (the peak above it).
+        (N·m, :func:`gear_env.physics.retraction.lock_torque_limit`) and ``lock_overload`` (``True`` when the peak
+        is above it).
     """
     config = RetractionConfig() if config is None else config
     if mode not in RETRACTION_MODES:
