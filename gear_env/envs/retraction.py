@@ -793,7 +793,8 @@ class RetractionInServiceEnv(RetractionEnv):
 
     v0's keys and ``latched`` (0 or 1), ``lock_torque`` and ``peak_lock_torque`` (N·m) every step.  The
     ``metrics`` add ``peak_lock_torque`` (N·m), ``lock_torque_limit`` (N·m, the limit the penalty counts from) and
-    ``lock_overload`` (``True`` when the peak is above it); ``force_rms_error`` is over the samples up to the hook's capture, ``peak_pressure`` over the episode.
+    ``lock_overload`` (``True`` when the peak is above it); ``force_rms_error`` is over the samples up to the hook's
+    capture, ``peak_pressure`` over the episode.
 
     ## Arguments
 
