@@ -13,7 +13,7 @@ Measured (:func:`drop_speed`):
 * one passive 1.5 s drop test through :func:`gear_env.simulate.drop_test`
   (everything a user gets: integration, forces, metrics);
 * the same model integrated by ``scipy.integrate.solve_ivp`` (RK45, rtol 1e-6),
-  calling the same derivative kernel;
+  calling the same derivative kernel (left out where scipy is not installed);
 * 4,096 drops with randomized sink rates and masses integrated as one batch by
   the core (:func:`gear_env.physics.integrate.trajectory`) against one drop
   integrated by the same function;
@@ -178,7 +178,7 @@ def _batch(configs):
 
 
 def drop_speed(batch_size: int = 4096, reference: PendulumReference | None = None) -> dict:
-    """Timings of the passive drop test: one simulation, ``solve_ivp``, the core on one drop and a batch.
+    """Timings of the passive drop test: one simulation, ``solve_ivp`` (with scipy), the core on one drop and a batch.
 
     With a ``reference``, the batch is timed beside Pendulum-v1 and its ``batch_env_steps_per_s`` gets a ratio.
     """
@@ -196,9 +196,12 @@ def drop_speed(batch_size: int = 4096, reference: PendulumReference | None = Non
         dp.drop_derivatives(y, params, command, out)
         return out
 
-    from scipy.integrate import solve_ivp
-
-    solve_ivp_time = best_time(lambda: solve_ivp(rhs, (0.0, config.duration), y0, rtol=1e-6), repeats=1)
+    try:
+        from scipy.integrate import solve_ivp
+    except ImportError:  # a core install (no scipy): the comparison is left out, the rest is timed
+        solve_ivp = None
+    if solve_ivp is not None:
+        solve_ivp_time = best_time(lambda: solve_ivp(rhs, (0.0, config.duration), y0, rtol=1e-6), repeats=1)
 
     def integrate_batch(state, params, command):
         return integrate.trajectory(
@@ -216,13 +219,16 @@ def drop_speed(batch_size: int = 4096, reference: PendulumReference | None = Non
     else:
         batch_total = work / reference.measure("batch_env_steps_per_s", lambda: integrate_batch(*many), work, 2)
     per_drop = batch_total / batch_size
-    return {
+    figures = {
         "drop_duration_s": config.duration,
         "time_step_s": config.time_step,
         "max_substep_s": config.max_substep,
         "single_drop_test_s": single_simulation,
-        "solve_ivp_rk45_rtol1e-6_s": solve_ivp_time,
-        "single_drop_speedup_over_solve_ivp": solve_ivp_time / single_simulation,
+    }
+    if solve_ivp is not None:
+        figures["solve_ivp_rk45_rtol1e-6_s"] = solve_ivp_time
+        figures["single_drop_speedup_over_solve_ivp"] = solve_ivp_time / single_simulation
+    return figures | {
         "core_single_drop_s": single_core,
         "batch_size": batch_size,
         "core_batch_total_s": batch_total,

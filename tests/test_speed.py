@@ -1,6 +1,7 @@
 """The speed benchmark runs and writes its numbers; it asserts no timings (those vary by machine)."""
 
 import json
+import sys
 
 from gear_env import speed
 from gear_env.registry import VERSIONS
@@ -16,6 +17,13 @@ def test_speed_benchmark_writes_its_figures(tmp_path, capsys):
     for key in ("single_drop_test_s", "solve_ivp_rk45_rtol1e-6_s", "core_batch_per_drop_s"):
         assert drop[key] > 0.0
     assert "single_drop_test_s" in capsys.readouterr().out
+
+
+def test_speed_benchmark_runs_without_scipy(tmp_path, monkeypatch):
+    # gear-env-speed is a core script and scipy an extra: only the solve_ivp comparison needs it.
+    monkeypatch.setitem(sys.modules, "scipy.integrate", None)
+    drop = speed.main(["--batch", "8", "--no-envs", "--out", str(tmp_path / "speed.json")])["drop_test"]
+    assert "solve_ivp_rk45_rtol1e-6_s" not in drop and drop["core_batch_per_drop_s"] > 0.0
 
 
 def test_markdown_table_of_a_tiny_run(tmp_path):
