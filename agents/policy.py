@@ -122,12 +122,7 @@ def _env_module(env: str):
     from gear_env.registry import ENVS
 
     entry = ENVS.get(env_name(env))
-    if entry is None:
-        return None
-    try:
-        return entry.env_module()
-    except ImportError:
-        return None
+    return None if entry is None else entry.env_module()
 
 
 @functools.cache
@@ -465,17 +460,14 @@ def register_agents(agents=None) -> list[str]:
             to its algorithm (``ppo``, then ``ppo-2``, ... for more of the same algorithm and env).
 
     Returns:
-        The controller names registered (``["agent:ppo", ...]``); empty if ``baselines`` is
-        not importable.  Each loader carries ``env_names`` (the environments it has a policy for)
-        and loads its policies lazily, once.  A policy directory that holds its training seeds
-        (:func:`policy_seeds`) gives its loader ``seed_factories`` too: one loader per seed, in seed
-        order, of the same signature (the benchmark runs every seed and puts the statistics over
-        them on the agent's row).
+        The controller names registered (``["agent:ppo", ...]``).  Each loader carries ``env_names``
+        (the environments it has a policy for) and loads its policies lazily, once.  A policy directory
+        that holds its training seeds (:func:`policy_seeds`) gives its loader ``seed_factories`` too: one
+        loader per seed, in seed order, of the same signature (the benchmark runs every seed and puts the
+        statistics over them on the agent's row).
     """
-    try:
-        from baselines.controller import AGENT_PREFIX, register_agent
-    except ImportError:
-        return []
+    from baselines.controller import AGENT_PREFIX, register_agent
+
     if agents is None:
         agents = [(p.name.rsplit("_", 1)[1], p) for p in shipped_policies()]
     names = []

@@ -261,11 +261,14 @@ def controller_calibration(env_id: str, env_kwargs: dict, config) -> dict:
 
 
 def _bench(name: str):
-    """The benchmark's :class:`EnvBench` of ``name``, or ``None`` (no baselines, or no suites for it yet)."""
-    try:
-        from baselines import benchmark
-    except ImportError:
-        return None
+    """The benchmark's :class:`EnvBench` of ``name``, or ``None`` (no suites for it yet).
+
+    Imported here, not at the top, for its cost; a missing dependency of the benchmark (the ``control`` extra,
+    which ``rl`` includes) raises rather than quietly training without the benchmark's calibration and
+    validation.
+    """
+    from baselines import benchmark
+
     return benchmark.ENVS.get(name)
 
 

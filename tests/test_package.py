@@ -1,13 +1,16 @@
 """What a user gets from a fresh interpreter: light imports and ids reachable with the module prefix."""
 
+import importlib.metadata
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
+from gear_env.registry import VERSIONS
+
 ROOT = Path(__file__).resolve().parents[1]
-IDS = ("gear_env/DropTest-v0", "gear_env/Retraction-v0", "gear_env/Actuator-v0")
+IDS = tuple(VERSIONS)
 
 
 def _run(code: str) -> str:
@@ -34,3 +37,9 @@ def test_make_with_module_prefix_in_a_fresh_interpreter(env_id):
     )
     contained, steps = out.split()
     assert contained == "True" and int(steps) > 0
+
+
+def test_the_rl_extra_brings_what_training_imports():
+    # agents.train validates and scores on the benchmark (scipy, python-control): "rl" alone must be enough.
+    rl = [r.split(";")[0].strip() for r in importlib.metadata.requires("gear_env") if 'extra == "rl"' in r]
+    assert "gear_env[control]" in rl, rl
