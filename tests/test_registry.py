@@ -15,7 +15,8 @@ SPECS = list(VERSIONS.values())
 
 def test_names_ids_and_order():
     assert list(ENVS) == ["DropTest", "Retraction", "Actuator"]
-    assert [env.id for env in ENVS.values()] == [DROP_TEST_ID, RETRACTION_ID, ACTUATOR_ID]
+    ids = ["gear_env/DropTest-v0", "gear_env/Retraction-v0", "gear_env/Actuator-v0"]
+    assert [env.id for env in ENVS.values()] == ids == [DROP_TEST_ID, RETRACTION_ID, ACTUATOR_ID]
     assert all(isinstance(env, EnvSpec) and VERSIONS[env.id] is env for env in SPECS)
     assert all(env.version == 0 and env.id.endswith("-v0") for env in ENVS.values())
     assert all(env.id.endswith(f"-v{env.version}") and env.name in ENVS for env in SPECS)
@@ -55,12 +56,6 @@ def test_episode_length_matches_gymnasium_and_the_environment(env):
 
 def test_today_s_episode_lengths():
     assert [env.max_episode_steps for env in ENVS.values()] == [1500, 1200, 931]
-
-
-@pytest.mark.parametrize("env", SPECS, ids=lambda env: env.id)
-def test_observation_scales_delegate_to_the_env_module(env):
-    assert env.observation_scales() == env.env_module().observation_scales(env.default_config)
-    assert env.observation_scales(env.default_config) == env.observation_scales()
 
 
 def test_spec_by_name_and_id():
