@@ -16,9 +16,10 @@ model (``config.actuator.model``; the turbulent valve is designed on its compres
 linearization), ``pid_simple_design`` and ``lqr_simple_design`` designed on the simple model
 whatever the plant.  Where the simple-model designs fail: their crossover (2 rad/s, chosen for the
 integrator) sits above the compressible plant's lightly damped 0.84 rad/s mode, so on the
-compressible plant the loop is unstable and ends in a limit cycle bounded by the valve's
-saturation (see :data:`SIMPLE_DESIGN_FAILURE` for the measured numbers); on the simple plant they
-track as designed.
+compressible plant the loop is unstable (closed-loop pole |z| 1.011) and ends in a limit cycle
+bounded by the valve's saturation, overshooting to 0.19 m with pressure swings of about 116 kPa (the
+benchmark's Actuator targets give the RMS errors, ``docs/results/Actuator.md``); on the simple plant
+they track as designed.
 
 Feed-forward (all four): the reference's slope and curvature at the middle of the coming step
 from a quadratic through the observation's reference and its 10- and 20-step previews;
@@ -47,20 +48,8 @@ _ERROR, _Y, _V, _P, _REF, _AHEAD10, _AHEAD20, _AHEAD40, _X, _TIME = range(10)
 #: Design crossovers (rad/s): the simple model's loop, and the compressible one's (below its 0.84 rad/s mode).
 SIMPLE_CROSSOVER = 2.0
 COMPRESSIBLE_CROSSOVER = 0.3
-#: Phase margin (deg) targeted by the compressible PID; integral corner as a fraction of the crossover.
-PHASE_MARGIN = 60.0
+#: The compressible PID's integral corner as a fraction of its crossover.
 INTEGRAL_RATIO = 0.1
-
-#: Measured on the benchmark (paper and step references, compressible plant): RMS error (m) of the
-#: simple-model designs against the compressible designs, ``(simple design, own design)``.  The simple
-#: designs' loops are unstable on the compressible plant (closed-loop pole |z| 1.011) and end in a
-#: saturated limit cycle overshooting to 0.19 m (7.5 in) with pressure swings of about 116 kPa.
-SIMPLE_DESIGN_FAILURE = {
-    ("paper", "pid"): (0.0569, 0.0195),
-    ("paper", "lqr"): (0.0581, 0.0017),
-    ("step", "pid"): (0.0666, 0.0357),
-    ("step", "lqr"): (0.0671, 0.0325),
-}
 
 
 def observation_scales(config: ActuatorTestConfig, amplitude: float | None = None) -> dict:
@@ -135,7 +124,7 @@ def pid_design(config: ActuatorTestConfig, model: str) -> dict:
     """
     import control
 
-    dt = config.duration / math.ceil(config.duration / config.time_step - 1e-9)
+    dt = config.step
     z = control.tf([1.0, 0.0], [1.0], dt)
     plants = {}
     for m in ("simple", "compressible"):
@@ -184,7 +173,7 @@ def lqr_design(config: ActuatorTestConfig, model: str) -> dict:
     """
     import control
 
-    dt = config.duration / math.ceil(config.duration / config.time_step - 1e-9)
+    dt = config.step
     a, b = linear_model(config, model)
     n = len(a)
     aa = np.block([[a, np.zeros((n, 1))], [np.eye(n)[:1], np.zeros((1, 1))]])
@@ -223,7 +212,7 @@ class ActuatorController(Controller):
         self.cx, self.cy = a.flow_gain, a.piston_area
         self.cpl = a.flow_pressure_coefficient + a.leakage_coefficient
         self.mass, self.damping, self.stiffness, self.load = a.mass, a.damping, a.load_stiffness, a.load_force
-        self.dt = config.duration / math.ceil(config.duration / config.time_step - 1e-9)
+        self.dt = config.step
 
     def reference(self, obs):
         """``(y_ref, ẏ_ref, ÿ_ref)`` at the middle of the coming step, from the preview's quadratic."""

@@ -74,11 +74,6 @@ class Controller:
         self.config = config
         self.num_envs = None
 
-    @classmethod
-    def from_config(cls, config, **calibration):
-        """Design the controller for ``config`` (the same as calling the class)."""
-        return cls(config, **calibration)
-
     def reset(self, num_envs: int | None = None) -> None:
         """Clear the internal state (integrators, filters, estimators) for ``num_envs`` environments.
 

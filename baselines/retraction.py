@@ -46,10 +46,8 @@ from gear_env.physics import retraction as rt
 from gear_env.registry import spec
 
 ENV = "Retraction"
-# Observation columns.
+# Observation columns the laws read (6-10: the path's previews, the time and the peak force).
 _ANGLE, _RATE, _STROKE, _FORCE, _PRESSURE, _REF = range(6)
-_AHEAD = (6, 7, 8)
-_TIME, _PEAK = 9, 10
 
 #: The design speed covers the stroke in this fraction of the nominal time.
 DESIGN_TIME_FRACTION = 0.96

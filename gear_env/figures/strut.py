@@ -80,10 +80,11 @@ def fig10_spring_force(out_dir: Path) -> Path:
     stroke_m = units.from_in(stroke_in)
     load = units.from_lbf(STATIC_LOAD_LBF)
     fig, ax = plt.subplots(figsize=(7.5, 5.0), layout="constrained")
+    paper = f"n = {PAPER_IMPLIED_EXPONENT} (would give the paper's {PAPER_POLYTROPIC_STROKE_IN} in)"
     cases = (
         (1.0, "tab:blue", "-", "n = 1.0 (static, isothermal)"),
         (1.1, "tab:red", "-", "n = 1.1 (dynamic, polytropic)"),
-        (PAPER_IMPLIED_EXPONENT, "0.55", ":", f"n = {PAPER_IMPLIED_EXPONENT} (would give the paper's 8.9 in)"),
+        (PAPER_IMPLIED_EXPONENT, "0.55", ":", paper),
     )
     for exponent, color, style, label in cases:
         strut = StrutParams(polytropic_exponent=exponent)
@@ -119,7 +120,7 @@ def fig10_spring_force(out_dir: Path) -> Path:
         400,
         "Static strokes under 10,000 lbf:\n"
         "10.40 in at n = 1.0, 9.72 in at n = 1.1.\n"
-        "The paper printed 8.9 in for the polytropic\n"
+        f"The paper printed {PAPER_POLYTROPIC_STROKE_IN} in for the polytropic\n"
         f"case, which needs n \u2248 {PAPER_IMPLIED_EXPONENT} (see MODEL.md).",
         fontsize=8.5,
         va="bottom",

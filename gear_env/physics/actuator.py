@@ -169,15 +169,6 @@ def relief_factor(load_pressure, raw_rate, supply_pressure, relief_band):
     return (raw_rate > 0.0) * upward + (raw_rate <= 0.0) * downward
 
 
-@kernel
-def pressure_flows(x, load_pressure, piston_velocity, params):
-    """``(Ṗ_L, q, q_relief)``: the load-pressure rate (Pa/s), valve flow and relief flow (m³/s).
-
-    Continuity ``(V/K_B)·Ṗ_L = q − L_leak·P_L − c_y·ẏ − q_relief``; ``x`` already clamped.
-    """
-    return pressure_flows_in(x, load_pressure, piston_velocity, params, params[..., CHAMBER_VOLUME])
-
-
 @inline_kernel
 def continuity_rates(
     flow, load_pressure, piston_velocity, volume, leakage_coefficient, piston_area, bulk_modulus, supply_pressure,
@@ -192,7 +183,9 @@ def continuity_rates(
 
 @kernel
 def pressure_flows_in(x, load_pressure, piston_velocity, params, volume):
-    """:func:`pressure_flows` with the compressed volume ``V`` (m³) given instead of ``chamber_volume``.
+    """``(Ṗ_L, q, q_relief)``: the load-pressure rate (Pa/s), valve flow and relief flow (m³/s), ``x`` already
+    clamped, from continuity ``(V/K_B)·Ṗ_L = q − L_leak·P_L − c_y·ẏ − q_relief`` with the compressed volume
+    ``V`` (m³) given.
 
     The retraction's chambers follow the stroke (``volume`` then the two chambers in series,
     :func:`gear_env.physics.retraction.effective_volume`); the stand-alone actuator passes its fixed volume.
@@ -212,31 +205,10 @@ def pressure_flows_in(x, load_pressure, piston_velocity, params, volume):
     return rate, q, relief
 
 
-@kernel
-def pressure_rate(x, load_pressure, piston_velocity, params):
-    """``Ṗ_L`` (Pa/s) with the relief valve; ``x`` already clamped."""
-    rate, q, relief = pressure_flows(x, load_pressure, piston_velocity, params)
-    return rate
-
-
 @inline_kernel
 def piston_force_of(displacement, velocity, load_pressure, piston_area, damping, load_stiffness, load_force):
     """Net force on the piston apart from its inertia, ``c_y·P_L − B·ẏ − K·y − F_load`` (N), on scalars."""
     return piston_area * load_pressure - damping * velocity - load_stiffness * displacement - load_force
-
-
-@kernel
-def piston_force(displacement, velocity, load_pressure, params):
-    """:func:`piston_force_of` with the packed parameters' piston and load (N)."""
-    return piston_force_of(
-        displacement,
-        velocity,
-        load_pressure,
-        params[..., PISTON_AREA],
-        params[..., DAMPING],
-        params[..., LOAD_STIFFNESS],
-        params[..., LOAD_FORCE],
-    )
 
 
 @inline_kernel

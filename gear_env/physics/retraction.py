@@ -494,22 +494,11 @@ def effective_volume(stroke, params):
 
 @inline_kernel
 def effective_volume_slope_of(stroke, stroke_volumes, dead_volume, piston_area, full_stroke):
-    """:func:`effective_volume_slope` on scalars (m³/m)."""
+    """``dV/dy`` (m³/m) of :func:`effective_volume` (0 with fixed volumes): ``V²·c_y·(1/V_1² − 1/V_2²)``, on
+    scalars."""
     v1, v2 = chamber_volumes_of(stroke, dead_volume, piston_area, full_stroke)
     volume = 1.0 / (1.0 / v1 + 1.0 / v2)
     return select(stroke_volumes > 0.0, volume**2 * piston_area * (1.0 / v1**2 - 1.0 / v2**2), 0.0)
-
-
-@kernel
-def effective_volume_slope(stroke, params):
-    """``dV/dy`` (m³/m) of :func:`effective_volume` (0 with fixed volumes): ``V²·c_y·(1/V_1² − 1/V_2²)``."""
-    return effective_volume_slope_of(
-        stroke,
-        params[..., STROKE_VOLUMES],
-        params[..., CHAMBER_DEAD_VOLUME],
-        params[..., ac.PISTON_AREA],
-        params[..., FULL_STROKE],
-    )
 
 
 @kernel

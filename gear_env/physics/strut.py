@@ -176,16 +176,6 @@ _gas_force_of_model = lazy_select(thermal_gas_force, polytropic_gas_force)
 
 
 @inline_kernel
-def strut_gas_force(stroke, gas_temperature, strut):
-    """Gas spring force of either gas model from the packed ``strut`` (N).
-
-    Polytropic (``thermal_time_constant`` packed 0, v0): :func:`polytropic_gas_force`.  Thermal
-    (MODEL.md 8.2): :func:`thermal_gas_force`, with the gas temperature ``T`` a state.
-    """
-    return _gas_force_of_model(strut[..., THERMAL_TIME_CONSTANT], stroke, gas_temperature, strut)
-
-
-@inline_kernel
 def thermal_time_constant(strut):
     """``τ_th`` (s), or 1 where it is packed 0 (the polytropic gas), so that the thermal terms never divide by zero
     when :func:`~gear_env.physics._select.lazy_select` evaluates both branches (arrays)."""
@@ -305,27 +295,20 @@ def bearing_loads(stroke, drag_force, strut):
 
 @inline_kernel
 def seal_normal_force(stroke, gas_force, drag_force, strut):
-    """``μ_f·F_gas`` (N): the seal friction's share of :func:`friction_normal_force`."""
+    """``μ_f·F_gas`` (N): what the seal friction is proportional to; without drag the bearings carry nothing,
+    exactly v0's law."""
     return strut[..., FRICTION_COEFFICIENT] * gas_force
 
 
 @inline_kernel
 def seal_and_bearing_normal_force(stroke, gas_force, drag_force, strut):
-    """``μ_f·F_gas + μ_b·(|N_u| + |N_l|)`` (N)."""
+    """``μ_f·F_gas + μ_b·(|N_u| + |N_l|)`` (N): what the seal and bearing friction are proportional to."""
     upper, lower = bearing_loads(stroke, drag_force, strut)
     return strut[..., FRICTION_COEFFICIENT] * gas_force + strut[..., BEARING_FRICTION] * (np.abs(upper) + np.abs(lower))
 
 
+# Selected by |drag| > 0: with spin-up drag the bearings add their friction (MODEL.md 8.5); without, v0's seal law.
 _normal_force_of_drag = lazy_select(seal_and_bearing_normal_force, seal_normal_force)
-
-
-@inline_kernel
-def friction_normal_force(stroke, gas_force, drag_force, strut):
-    """What the seal and bearing friction are proportional to, ``μ_f·F_gas + μ_b·(|N_u| + |N_l|)`` (N).
-
-    Without drag the bearings carry nothing: exactly v0's ``μ_f·F_gas``.
-    """
-    return _normal_force_of_drag(np.abs(drag_force), stroke, gas_force, drag_force, strut)
 
 
 @inline_kernel
