@@ -1,6 +1,5 @@
 """The Actuator benchmark: its suites (:data:`SUITES`), summary, leaderboard columns and plots (:data:`BENCH`)."""
 
-import math
 from dataclasses import replace
 from pathlib import Path
 
@@ -82,7 +81,7 @@ def plots(out: Path, results: dict) -> list[Path]:
     fig, axes = plt.subplots(len(suites), 1, figsize=(10, 3.2 * len(suites)), squeeze=False)
     for ax, suite in zip(axes[:, 0], suites, strict=True):
         scales = spec(ENV).observation_scales(suite.config)
-        dt = suite.config.duration / math.ceil(suite.config.duration / suite.config.time_step - 1e-9)
+        dt = suite.config.step
         first = True
         for (env, name_suite, name), value in results.items():
             if (env, name_suite) != (ENV, suite.name) or value["trace"] is None:

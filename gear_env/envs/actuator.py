@@ -354,8 +354,7 @@ class ActuatorSimulator(Simulator):
         if amplitude is None:
             amplitude = config.actuator.velocity_gain * HALF_SINE_INTEGRAL
         nominal = ActuatorEpisode(config, check_number("amplitude", amplitude))
-        n_steps = self.duration_steps_for(config)
-        dt = config.duration / n_steps  # as actuator_test: a whole number of steps ends at the duration
+        dt = config.step  # as actuator_test: a whole number of steps ends at the duration
         ranges = {"amplitude": amplitude_range}
         self._setup(num_members, config, nominal, ranges, record, capacity, dt, config.max_substep)
         top = self.ranges["amplitude"][1] if self.ranges["amplitude"] else nominal.amplitude
@@ -380,7 +379,7 @@ class ActuatorSimulator(Simulator):
     @classmethod
     def duration_steps_for(cls, config) -> int:
         # As actuator_test: the step is shortened so that a whole number of steps ends at the duration.
-        return int(math.ceil(config.duration / config.time_step - 1e-9))
+        return config.num_steps
 
     def pack(self, episode: ActuatorEpisode) -> np.ndarray:
         return ac.pack_actuator(episode.config.actuator)

@@ -191,3 +191,13 @@ class ActuatorTestConfig:
             raise ValueError(
                 f"ActuatorTestConfig.time_step must not exceed duration ({self.duration!r} s), got {self.time_step!r}"
             )
+
+    @property
+    def num_steps(self) -> int:
+        """Steps of the run: ``time_step`` rounded up into a whole number of steps over ``duration``."""
+        return int(math.ceil(self.duration / self.time_step - 1e-9))
+
+    @property
+    def step(self) -> float:
+        """The step taken (s), ``duration / num_steps``: at most ``time_step`` (0.026995 s for the paper's run)."""
+        return self.duration / self.num_steps

@@ -58,8 +58,7 @@ def actuator_test(config: ActuatorTestConfig | None = None, model: str | None = 
     if model is not None:
         config = replace(config, actuator=replace(config.actuator, model=model))
     actuator = config.actuator
-    n_steps = int(math.ceil(config.duration / config.time_step - 1e-9))
-    dt = config.duration / n_steps
+    n_steps, dt = config.num_steps, config.step
     time = np.arange(n_steps + 1) * dt
     held = half_sine_step_average(time, dt)
     held[-1] = 0.0
