@@ -5,6 +5,8 @@ import numbers
 
 from gymnasium.vector import AutoresetMode
 
+from gear_env.params._checks import finite
+
 
 def check_range(name, value):
     """``None`` or a finite ``(low, high)`` pair of floats with ``low <= high``; ``ValueError`` naming ``name``."""
@@ -28,8 +30,7 @@ def check_weight(name, value):
 
 def check_number(name, value):
     """A finite real number (not a bool), as a float; ``ValueError`` naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
+    finite(name, value)
     return float(value)
 
 
