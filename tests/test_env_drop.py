@@ -204,6 +204,7 @@ def test_vector_env_same_seed_as_singles_over_full_episode():
     vector = DropTestVectorEnv(n, **RANDOM)
     singles = [DropTestEnv(**RANDOM) for _ in range(n)]
     obs, _ = vector.reset(seed=4)
+    assert vector.np_random_seed == 4  # the vector env's own generator, seeded as Gymnasium's vector envs are
     for i, env in enumerate(singles):
         np.testing.assert_array_equal(obs[i], env.reset(seed=4 + i)[0])
     done = np.zeros(n, dtype=bool)

@@ -193,6 +193,8 @@ class GearVectorEnv(gym.vector.VectorEnv):
             seeds = [None] * n
         elif isinstance(seed, numbers.Integral):
             seeds = [int(seed) + i for i in range(n)]
+            # The vector env's own np_random, as Gymnasium's vector envs seed it (the members draw from their own).
+            super().reset(seed=int(seed))
         else:
             seeds = list(seed)
             if len(seeds) != n:
