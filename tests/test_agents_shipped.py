@@ -29,8 +29,9 @@ SHIPPED = {p.name: p for p in agents.shipped_policies()}
 pytestmark = pytest.mark.usefixtures("one_torch_thread", "restore_agent_registry")
 
 
-@pytest.mark.skipif(not SHIPPED, reason="no policy shipped in agents/policies/")
 def test_shipped_policies_are_small_and_documented():
+    # The list is explicit so that a policy lost from agents/policies/ fails here rather than leaving no test.
+    assert set(SHIPPED) == {"DropTest_sac", "Retraction_td3"}
     for name, path in SHIPPED.items():
         size = sum(f.stat().st_size for f in path.iterdir() if f.is_file())
         assert size < 500_000, f"{name}: {size} bytes"

@@ -1,4 +1,4 @@
-"""The README's main job until the benchmark exists: every figure is written, valid and not blank."""
+"""The validation figures (``python -m gear_env.figures``): every figure is written, valid and not blank."""
 
 import matplotlib.image as mpimg
 import numpy as np

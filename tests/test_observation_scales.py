@@ -90,8 +90,7 @@ def test_baselines_read_the_environment_s_calibration(name):
     # While baselines keeps a deprecated observation_scales, it must be the environment's, not a copy.
     pytest.importorskip("control")
     baselines = pytest.importorskip(f"baselines.{name}")
-    if not hasattr(baselines, "observation_scales"):
-        pytest.skip(f"baselines.{name}.observation_scales is gone")
+    assert hasattr(baselines, "observation_scales"), "the deprecated alias is gone: delete this test with it"
     env_module = {"retraction": retraction, "actuator": actuator}[name]
     config = {"retraction": presets.F15_RETRACTION, "actuator": presets.PAPER_ACTUATOR_TEST}[name]
     with pytest.warns(DeprecationWarning):
