@@ -825,6 +825,10 @@ class DropTestInServiceEnv(DropTestEnv):
 
 
 class DropTestInServiceVectorEnv(DropTestVectorEnv):
-    """``num_envs`` in-service drop tests in one batched call; as :class:`DropTestVectorEnv` over the v1 core."""
+    """``num_envs`` in-service drop tests in one batched call; as :class:`DropTestVectorEnv` over the v1 core.
+
+    Its recorded trajectories have eleven columns (:data:`IN_SERVICE_RECORD`), so ``record_metrics`` costs
+    ``88·num_envs·(max_episode_steps + 1)`` bytes, 541 MB at 4096.
+    """
 
     Simulator = DropTestInServiceSimulator

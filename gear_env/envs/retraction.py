@@ -822,6 +822,10 @@ class RetractionInServiceEnv(RetractionEnv):
 
 
 class RetractionInServiceVectorEnv(RetractionVectorEnv):
-    """``num_envs`` in-service retractions in one integrator call; see :class:`RetractionInServiceEnv`."""
+    """``num_envs`` in-service retractions in one integrator call; see :class:`RetractionInServiceEnv`.
+
+    Its recorded trajectories have eight columns (:data:`IN_SERVICE_RECORD`), so ``record_metrics`` costs
+    ``64·num_envs·(max_episode_steps + 1)`` bytes, 315 MB at 4096.
+    """
 
     Simulator = RetractionInServiceSimulator
