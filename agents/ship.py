@@ -12,7 +12,9 @@ run's own ``train.json``.  ``tests/test_agents_shipped.py`` re-checks shipped po
 With ``--seeds DIR`` (the multi-seed directory the shipped run is one seed of: ``agents.train --seeds``' or a
 sweep's), every seed's ``best/`` policy is shipped too, into ``<dest>/seeds/seed<k>/`` (:func:`ship_seeds`), and
 the benchmark runs them all (the agent's ``seed_factories``).  Which seed is shipped as the policy is the rule
-stated before training (``python -m agents.evaluate --sweep DIR`` names it), not the best seed.
+stated before training (``--rule``, default the median seed; ``python -m agents.evaluate --sweep DIR`` names
+it), not the best seed: a source of another seed is refused before anything runs (:func:`check_shipping_rule`),
+and ``--force`` ships it with ``"forced": true`` in its ``train.json``.
 
 Example::
 
@@ -105,14 +107,43 @@ def ship_seeds(runs: dict, dest) -> dict[int, Path]:
     return out
 
 
-def ship(source, result: dict, dest=None) -> Path:
-    """Write the run's policy into ``dest`` (default ``agents/policies/<Env>_<algo>``) with the figures recorded."""
+def check_shipping_rule(source, runs: dict, rule: str | None = None) -> dict:
+    """The seed ``rule`` picks among ``runs`` (``{seed: run directory}``, :func:`agents.evaluate.seed_runs`), as
+    :func:`agents.evaluate.shipping_seed` returns it, after checking that ``source`` (a run or its ``best/``) is
+    that seed's run.
+
+    Raises:
+        ValueError: ``source`` is another seed's, or not one of ``runs``.
+    """
+    from agents.evaluate import shipping_seed
+
+    records = {int(seed): json.loads((Path(run) / "train.json").read_text()) for seed, run in runs.items()}
+    shipping = shipping_seed(records, rule)
+    source = Path(source)
+    run = source.parent if source.name == "best" else source
+    seed = int(json.loads((run / "train.json").read_text())["seed"])
+    if seed != shipping["seed"] or run.resolve() != Path(runs[seed]).resolve():
+        raise ValueError(
+            f"{source} is seed {seed}'s run; the rule stated before training picks seed {shipping['seed']} "
+            f"({shipping['description']}): ship {runs[shipping['seed']]}"
+        )
+    return shipping
+
+
+def ship(source, result: dict, dest=None, shipping: dict | None = None, forced: bool = False) -> Path:
+    """Write the run's policy into ``dest`` (default ``agents/policies/<Env>_<algo>``) with the figures recorded,
+    the shipping rule's choice (``shipping``, :func:`check_shipping_rule`) and whether a failed check was
+    overridden (``forced``)."""
     source = Path(source)
     policy = result["policy"]
     dest = Path(dest) if dest else agents.POLICY_DIR / f"{policy.env_name}_{policy.algo}"
     meta = _copy_policy(source, policy, dest)
     meta["benchmark"] = result["figures"]
     meta["targets"] = [t.as_dict() for t in result["targets"]]
+    if shipping is not None:
+        meta["shipping"] = {k: shipping[k] for k in ("rule", "seed", "description")}
+    if forced:
+        meta["forced"] = True
     (dest / "train.json").write_text(json.dumps(meta, indent=2) + "\n")
     return dest
 
@@ -127,13 +158,29 @@ def main(argv=None) -> int:
     parser.add_argument("--seeds", metavar="DIR", help="also ship the training seeds of DIR (agents.train --seeds' "
                         "or a sweep's directory) into DEST/seeds/seed<k>/")  # fmt: skip
     parser.add_argument("--combination", help="the sweep's combination, when --seeds has several")
-    parser.add_argument("--force", action="store_true", help="ship even if a target fails")
+    parser.add_argument("--rule", help="with --seeds, the shipping rule stated before training (default the median "
+                        "seed, agents.evaluate.DEFAULT_RULE)")  # fmt: skip
+    parser.add_argument("--force", action="store_true", help="ship even if a target or the shipping rule fails")
     parser.add_argument("--dry-run", action="store_true", help="check only")
     parser.add_argument("--torch-threads", type=int, default=1)
     args = parser.parse_args(argv)
+    if args.rule and not args.seeds:
+        parser.error("--rule picks among the seeds of --seeds")
     import torch
 
     torch.set_num_threads(args.torch_threads)
+    shipping, forced = None, False
+    if args.seeds:
+        from agents.evaluate import seed_runs
+
+        runs = seed_runs(args.seeds, args.combination)
+        try:
+            shipping = check_shipping_rule(args.source, runs, args.rule)
+        except ValueError as error:
+            if not args.force:
+                print(f"not shipped: {error} (--force to ship anyway)")
+                return 1
+            forced = True
     result = check(args.source, args.suites.split(",") if args.suites else None)
     print(benchmark.format_table(result["rows"], markdown=False))
     for target in result["targets"]:
@@ -143,12 +190,10 @@ def main(argv=None) -> int:
     if not (result["ok"] or args.force):
         print("not shipped: a target fails (--force to ship anyway)")
         return 1
-    dest = ship(args.source, result, args.dest)
+    dest = ship(args.source, result, args.dest, shipping, forced or not result["ok"])
     print(f"shipped to {dest}")
     if args.seeds:
-        from agents.evaluate import seed_runs
-
-        seeds = ship_seeds(seed_runs(args.seeds, args.combination), dest)
+        seeds = ship_seeds(runs, dest)
         print(f"with its training seeds {', '.join(map(str, seeds))} in {dest / SEEDS_DIR}")
     return 0
 

@@ -247,6 +247,18 @@ def _ship_with_seeds(two_seeds, dest: Path, listing: bool) -> Path:
     return dest
 
 
+def test_shipping_refuses_a_seed_the_rule_did_not_pick(two_seeds):
+    from agents.ship import check_shipping_rule
+
+    out, records = two_seeds
+    runs = agent_evaluate.seed_runs(out)
+    chosen = agent_evaluate.shipping_seed({r["seed"]: r for r in records})["seed"]
+    assert check_shipping_rule(out / f"seed{chosen}" / "best", runs)["seed"] == chosen
+    with pytest.raises(ValueError, match=f"picks seed {chosen}"):
+        check_shipping_rule(out / f"seed{1 - chosen}" / "best", runs)
+    assert check_shipping_rule(out / f"seed{1 - chosen}", runs, f"seed:{1 - chosen}")["seed"] == 1 - chosen
+
+
 @pytest.mark.parametrize("listing", [False, True], ids=["seeds_dirs", "seeds_json"])
 def test_an_agent_with_its_seeds_registers_one_factory_per_seed(two_seeds, tmp_path, listing):
     from baselines.benchmark import ENVS
