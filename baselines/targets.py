@@ -161,7 +161,7 @@ def _score(row) -> str:
 
 
 def contest_targets(rows: list[dict]) -> list[TargetResult]:
-    """The in-service contest on :data:`CONTEST_SUITE`, by IQM normalized score (0 the best fixed orifice, 100
+    """The in-service contest on :data:`CONTEST_SUITE`, by IQM normalized score (0 the passive strut, 100
     the per-drop optimum; :func:`baselines.benchmark.drop_test.add_scores`):
 
     * the best agent (``agent:`` rows) at least :data:`CONTEST_MARGIN` points above the best classical

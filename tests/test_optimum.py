@@ -108,9 +108,20 @@ def test_recorded_convergence_check():
         assert check["starts_difference"] < CONVERGENCE, check
         assert check["spacing_difference"] < CONVERGENCE, check
         assert not check["bottomed"]
-        # The check's production solve is the shipped one (a deterministic solve of the same drop).
-        shipped = load()["suites"][check["suite"]]["drops"][check["drop"]]["schedule"]["peak_W"]
-        assert check["optimum_W"] == pytest.approx(shipped, rel=1e-9)
+        # The check's production solve is the shipped optimum (a deterministic solve of the same drop).
+        shipped = load()["suites"][check["suite"]]["drops"][check["drop"]]
+        assert shipped["source"] == "schedule"
+        assert check["optimum_W"] == pytest.approx(shipped["optimum_W"], rel=1e-9)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_the_files_zero_is_the_benchmarks_passive(name):
+    # Scores pair the live passive's peaks with the file's optima by drop: the file's own passive peaks must be
+    # those, drop for drop (the physics and the Passive design reproduce bit for bit across machines).
+    suite = suite_named(name)
+    _, histories = controller_histories(suite, _size(suite), ["passive"])
+    stored = [d["controllers"]["passive"]["peak_W"] for d in load()["suites"][name]["drops"]]
+    np.testing.assert_allclose([h[0].peak_ground_force_W for h in histories], stored, rtol=1e-9)
 
 
 def test_normalized_scores_run_from_passive_to_the_optimum():
@@ -134,6 +145,9 @@ def test_bad_input_raises():
         normalized_scores("monte_carlo", np.ones(64), np.ones(10))
     with pytest.raises(ValueError, match="peaks_W"):
         normalized_scores("monte_carlo", [], [])
+    with pytest.raises(ValueError, match=r"zero_peaks_W\[0\].*not above the optimum"):
+        normalized_scores("nominal", [2.0], optima("nominal"))
     # fewer drops than the subset: the drops run are scored, the same as the first of the full subset
-    full = normalized_scores("monte_carlo", np.full(64, 2.0), np.full(64, 2.5))
-    np.testing.assert_array_equal(normalized_scores("monte_carlo", np.full(4, 2.0), np.full(4, 2.5)), full[:4])
+    zero = optima("monte_carlo") + 0.5
+    full = normalized_scores("monte_carlo", np.full(64, 2.0), zero)
+    np.testing.assert_array_equal(normalized_scores("monte_carlo", np.full(4, 2.0), zero[:4]), full[:4])

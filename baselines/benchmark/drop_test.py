@@ -3,7 +3,8 @@
 Three measuring sticks of a drop's peak ground force: ``ideal_ratio`` over the loose floor
 :func:`gear_env.metrics.ideal_peak_force`, ``bound_ratio`` over the tight flat-force bound
 :func:`gear_env.metrics.flat_force_bound` (MODEL.md section 3; neither is reachable), and the **normalized
-score** (:func:`add_scores`): 0 for the best fixed orifice (the ``passive`` row of the same suite), 100 for the
+score** (:func:`add_scores`): 0 for the ``passive`` row of the same suite (the fixed orifice best on the suite's
+design drop), 100 for the
 drop's optimum over open-loop command schedules (:mod:`baselines.optimum`), on the drops of a suite that have
 optima (every drop of the nominal and FAR 25 suites, the first 64 of a Monte-Carlo suite).
 """

@@ -39,17 +39,23 @@ def optima(suite_name: str) -> np.ndarray | None:
 
     suite_named(suite_name)
     record = load()["suites"].get(suite_name)
-    return None if record is None else np.array(record["optima_W"], dtype=float)
+    if record is None:
+        return None
+    if not record.get("complete", True):
+        raise ValueError(f"{DATA_FILE.name} holds an unfinished run of {suite_name!r} (python -m baselines.optimum)")
+    return np.array(record["optima_W"], dtype=float)
 
 
 def normalized_scores(suite_name: str, peaks_W, zero_peaks_W) -> np.ndarray:
     """Per drop ``100·(zero − peak)/(zero − optimum)`` over the first drops that have optima.
 
     ``peaks_W`` are a controller's peak ground forces (W) on the suite's first drops, ``zero_peaks_W`` those of
-    the suite's best fixed orifice (the benchmark's ``passive``) on the same drops: passive scores 0, the optimum
-    100.  The scores cover the first ``min(len(peaks_W), len(optima))`` drops: longer inputs are scored over the
-    drops that have optima, and a run of fewer drops than the subset (a smaller Monte-Carlo suite) on the drops it
-    ran, which ``zero_peaks_W`` must cover too.
+    the benchmark's ``passive`` on the same drops (the fixed orifice best on the suite's design drop: the nominal
+    drop for a Monte-Carlo suite, the laboratory drop for an in-service one): passive scores 0, the optimum
+    100.  A drop where the zero is not above the optimum has no score and raises.  The scores cover the first
+    ``min(len(peaks_W), len(optima))`` drops: longer inputs are scored over the drops that have optima, and a run
+    of fewer drops than the subset (a smaller Monte-Carlo suite) on the drops it ran, which ``zero_peaks_W`` must
+    cover too.
     """
     best = optima(suite_name)
     if best is None:
@@ -61,4 +67,10 @@ def normalized_scores(suite_name: str, peaks_W, zero_peaks_W) -> np.ndarray:
     n = min(len(best), len(peaks))
     if len(zero) < n:
         raise ValueError(f"zero_peaks_W must hold the {n} scored drops of {suite_name!r}, got {len(zero)}")
-    return 100.0 * (zero[:n] - peaks[:n]) / (zero[:n] - best[:n])
+    span = zero[:n] - best[:n]
+    if not np.all(span > 0.0):
+        drop = int(np.flatnonzero(~(span > 0.0))[0])
+        raise ValueError(
+            f"zero_peaks_W[{drop}] = {zero[drop]!r} W is not above the optimum {best[drop]!r} W of {suite_name!r}"
+        )
+    return 100.0 * (zero[:n] - peaks[:n]) / span
