@@ -618,8 +618,9 @@ def _means(rows) -> dict:
 
 def statistics(rows) -> dict:
     """Per final validation figure of ``rows`` (one combination's seeds), ``{"iqm", "ci_low", "ci_high",
-    "num_seeds"}``: the interquartile mean over the seeds and its stratified bootstrap interval
-    (:func:`baselines.stats.iqm_interval` of the ``(seeds, 1)`` values; ``None`` bounds with one seed)."""
+    "num_seeds"}``: the interquartile mean over the seeds and its bootstrap interval
+    (:func:`baselines.stats.iqm_interval` of the ``(seeds, 1)`` values: one stratum, so a plain bootstrap over
+    the seeds; with fewer than 4 seeds the IQM trims nothing and is the mean; ``None`` bounds with one seed)."""
     from baselines.stats import iqm_interval
 
     columns: dict[str, list] = {}

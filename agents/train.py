@@ -56,7 +56,9 @@ import numpy as np
 from agents.policy import ALGOS, AgentPolicy, algo_class, env_id_of, env_name, jsonable
 
 HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
-#: Validation seeds are the benchmark suite's seed plus this: a fixed set, disjoint from the test set.
+#: Validation seeds are the benchmark suite's seed plus this: a fixed set, disjoint from the test set where the suite
+#: draws (a suite of one fixed drop has nothing to draw, and on the noise-free laboratory plant validates on its
+#: test drop; docs/agents/index.md, "Model selection").
 VALIDATION_SEED_OFFSET = 100_000
 #: rl-zoo3 keys this trainer cannot honour on a native vector env (per-env gym wrappers, frame stacks).
 UNSUPPORTED = ("frame_stack", "env_wrapper", "vec_env_wrapper", "callback")
