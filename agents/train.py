@@ -142,6 +142,7 @@ class Setup:
     env_kwargs: dict
     raw: dict = field(default_factory=dict)
     residual: dict | None = None
+    member_seeds: str = "sb3"
 
 
 def prepare(env_id: str, algo: str, hyperparams: dict, n_envs=None, timesteps=None, env_kwargs=None) -> Setup:
@@ -160,6 +161,8 @@ def prepare(env_id: str, algo: str, hyperparams: dict, n_envs=None, timesteps=No
     kwargs = dict(hp.pop("env_kwargs", None) or {})
     if env_kwargs is not None:  # as rl-zoo3: the command line replaces the file's env_kwargs
         kwargs = dict(env_kwargs)
+    # How the run's seed seeds the training members (agents.vec_env.MEMBER_SEEDS): not an SB3 keyword.
+    member_seeds = hp.pop("member_seeds", "sb3")
     residual = hp.pop("residual", None)  # residual RL (agents.residual): not an SB3 keyword
     if isinstance(residual, str):
         residual = _eval_kwargs(residual)
@@ -202,7 +205,7 @@ def prepare(env_id: str, algo: str, hyperparams: dict, n_envs=None, timesteps=No
         if "normal" not in noise and cls is NormalActionNoise:
             raise ValueError(f"unknown noise_type {noise!r}")
         hp["action_noise"] = cls(mean=np.zeros(1), sigma=float(noise_std) * np.ones(1))
-    return Setup(algo, env_id, n, steps, hp, normalize, kwargs, raw, residual)
+    return Setup(algo, env_id, n, steps, hp, normalize, kwargs, raw, residual, member_seeds)
 
 
 def _import(path: str):
@@ -214,9 +217,15 @@ def _import(path: str):
 
 
 def make_vec_env(
-    env_id: str, n_envs: int, env_kwargs: dict | None = None, record_metrics: bool = False, residual: dict | None = None
+    env_id: str,
+    n_envs: int,
+    env_kwargs: dict | None = None,
+    record_metrics: bool = False,
+    residual: dict | None = None,
+    member_seeds: str = "sb3",
 ):
-    """The native vector env as an SB3 ``VecEnv`` (``SAME_STEP`` autoreset) under ``VecMonitor``.
+    """The native vector env as an SB3 ``VecEnv`` (``SAME_STEP`` autoreset, ``member_seeds`` as
+    :class:`agents.vec_env.SB3VecEnv` takes it) under ``VecMonitor``.
 
     With ``residual`` (:func:`agents.residual.residual_spec`), actions are corrections to the base
     controller, designed as the benchmark designs it (:func:`agents.residual.base_design_config`) with the benchmark's
@@ -233,7 +242,7 @@ def make_vec_env(
     kwargs = {k: (tuple(v) if isinstance(v, list) else v) for k, v in (env_kwargs or {}).items()}
     kwargs.setdefault("record_metrics", record_metrics)
     vec = gym.make_vec(env_id, num_envs=n_envs, autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
-    venv = SB3VecEnv(vec)
+    venv = SB3VecEnv(vec, member_seeds)
     if residual:
         from agents.residual import ResidualVecEnv, make_base
 
@@ -693,7 +702,7 @@ def _train(config: TrainConfig, on_validation=None) -> dict:
     out = config.out_dir
     out.mkdir(parents=True, exist_ok=True)
 
-    env = make_vec_env(env_id, setup.n_envs, setup.env_kwargs, residual=setup.residual)
+    env = make_vec_env(env_id, setup.n_envs, setup.env_kwargs, residual=setup.residual, member_seeds=setup.member_seeds)
     if setup.normalize is not None:
         env = VecNormalize(env, **setup.normalize)
     vec_config = getattr(env.unwrapped.env, "config", None) if hasattr(env.unwrapped, "env") else None
@@ -738,6 +747,7 @@ def _train(config: TrainConfig, on_validation=None) -> dict:
         "normalize": _clean(setup.normalize),
         "calibration": calibration,
         "residual": setup.residual,
+        "member_seeds": setup.member_seeds,
         "versions": {
             "stable_baselines3": sb3.__version__,
             "torch": torch.__version__,

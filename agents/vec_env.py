@@ -25,6 +25,18 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
+#: How a seed ``k`` given to the ``VecEnv`` (``VecEnv.seed(k)``, as SB3 seeds a model's env) seeds the members:
+#: ``"sb3"``, ``k + i`` for member ``i``, SB3's own convention (seeds ``k`` and ``k + 1`` then share all but one
+#: member's stream); ``"spawn"``, independent streams for every ``(k, i)`` (:func:`spawned_seeds`).
+MEMBER_SEEDS = ("sb3", "spawn")
+
+
+def spawned_seeds(seed: int, num_members: int) -> list[int]:
+    """Member ``i``'s seed for the run seed ``seed``: the state of the ``i``-th child of
+    ``numpy.random.SeedSequence(seed)``, as a 63-bit integer (far from the benchmark's small suite seeds)."""
+    children = np.random.SeedSequence(int(seed)).spawn(num_members)
+    return [int(child.generate_state(1, np.uint64)[0] >> np.uint64(1)) for child in children]
+
 
 class SB3VecEnv(VecEnv):
     """Present a ``SAME_STEP`` Gymnasium vector environment as an SB3 ``VecEnv``.
@@ -32,23 +44,30 @@ class SB3VecEnv(VecEnv):
     Args:
         env: a ``gymnasium.vector.VectorEnv`` whose ``metadata["autoreset_mode"]``
             is ``AutoresetMode.SAME_STEP``.
+        member_seeds: how a seed seeds the members (:data:`MEMBER_SEEDS`): ``"sb3"`` (default) or
+            ``"spawn"``.
 
     Raises:
         ValueError: for any other autoreset mode (SB3 would learn from the
-            wrong transitions under ``NEXT_STEP``).
+            wrong transitions under ``NEXT_STEP``), or an unknown ``member_seeds``.
     """
 
-    def __init__(self, env: gym.vector.VectorEnv):
+    def __init__(self, env: gym.vector.VectorEnv, member_seeds: str = "sb3"):
         mode = env.metadata.get("autoreset_mode")
         if mode != AutoresetMode.SAME_STEP:
             raise ValueError(f"SB3VecEnv needs autoreset_mode=AutoresetMode.SAME_STEP, the vector env has {mode!r}")
+        if member_seeds not in MEMBER_SEEDS:
+            raise ValueError(f"member_seeds must be one of {MEMBER_SEEDS}, got {member_seeds!r}")
         self.env = env
+        self.member_seeds = member_seeds
         self._actions: np.ndarray | None = None
         super().__init__(env.num_envs, env.single_observation_space, env.single_action_space)
 
     def reset(self):
         # SB3 seeds member i with seed + i; a Gymnasium vector env does the same from one int.
         seed = self._seeds[0]
+        if seed is not None and self.member_seeds == "spawn":
+            seed = spawned_seeds(seed, self.num_envs)
         options = self._options[0] or None
         observations, info = self.env.reset(seed=seed, options=options)
         self._reset_seeds()

@@ -76,16 +76,23 @@ def test_yaml_covers_every_registered_id_with_valid_keys(algo):
     assert table[DROP]["gamma"] >= 0.999
 
 
-@pytest.mark.parametrize("path", sorted(agent_train.HYPERPARAMS_DIR.glob("residual_*.yml")), ids=lambda p: p.stem)
+RESIDUAL_FILES = sorted(agent_train.HYPERPARAMS_DIR.glob("residual_*.yml"))
+RESIDUAL_FILES += sorted(agent_train.HYPERPARAMS_DIR.glob("in_service_*.yml"))
+
+
+@pytest.mark.parametrize("path", RESIDUAL_FILES, ids=lambda p: p.stem)
 def test_residual_yaml_entries_are_valid_for_their_algorithm(path):
-    """The residual files (this trainer's, not rl-zoo3's: their ``residual`` key) prepare into keyword arguments
-    their algorithm accepts and a valid residual spec."""
-    algo = path.stem.rsplit("_", 1)[1]
+    """The residual files (this trainer's, not rl-zoo3's: their ``residual`` and ``member_seeds`` keys) prepare into
+    keyword arguments their algorithm accepts, a valid residual spec and a member seeding SB3VecEnv knows."""
+    from agents.vec_env import MEMBER_SEEDS
+
+    algo = next(a for a in agents.ALGOS if a in path.stem.split("_"))
     accepted = set(inspect.signature(agents.algo_class(algo).__init__).parameters)
     for env_id, entry in yaml.safe_load(path.read_text()).items():
         setup = agent_train.prepare(env_id, algo, entry)  # builds the spec with agents.residual.residual_spec
         assert set(setup.model_kwargs) <= accepted, set(setup.model_kwargs) - accepted
         assert setup.residual and setup.residual["base"], env_id
+        assert setup.member_seeds in MEMBER_SEEDS and setup.member_seeds == entry.get("member_seeds", "sb3")
 
 
 # Training ---------------------------------------------------------------------------------------------------
@@ -98,6 +105,7 @@ def test_ppo_training_writes_model_normalization_and_record(ppo_run):
     assert list((out / "checkpoints").glob("model_*_steps.zip"))
     saved = json.loads((out / "train.json").read_text())
     assert saved["algo"] == "ppo" and saved["env_id"] == DROP and saved["seed"] == 0
+    assert saved["member_seeds"] == "sb3"  # SB3's seed + i, the default
     assert saved["num_timesteps"] == 2048 and saved["wall_time_s"] > 0 and saved["env_steps_per_s"] > 0
     assert saved["calibration"]["scales"]["stroke_rate"] > 0
     final = saved["validation"]["final"]["suites"]

@@ -11,7 +11,7 @@ pytest.importorskip("stable_baselines3")
 from stable_baselines3 import PPO  # noqa: E402
 from stable_baselines3.common.vec_env import VecMonitor  # noqa: E402
 
-from agents.vec_env import SB3VecEnv  # noqa: E402
+from agents.vec_env import SB3VecEnv, spawned_seeds  # noqa: E402
 
 
 def _vec(num_envs=4, mode=AutoresetMode.SAME_STEP, **kwargs):
@@ -51,6 +51,29 @@ def test_seeding_through_the_adapter_is_reproducible():
 
     for a, b in zip(rollout(), rollout(), strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+def _first_sink_rates(seed, member_seeds, num_envs=3):
+    """The sink rates the members draw first, the run seeded with ``seed``."""
+    venv = SB3VecEnv(_vec(num_envs=num_envs, sink_rate_range=(2.0, 3.5)), member_seeds)
+    venv.seed(seed)
+    venv.reset()
+    return [config.drop.sink_rate for config in venv.env.core.configs]
+
+
+def test_member_seeds_sb3_offsets_and_spawn_makes_every_stream_new():
+    # SB3's convention: seed k seeds member i with k + i, so seed 4's members 0-1 are seed 3's members 1-2.
+    assert _first_sink_rates(3, "sb3")[1:] == _first_sink_rates(4, "sb3")[:2]
+    spawned = _first_sink_rates(3, "spawn")
+    single = gym.make("gear_env/DropTest-v0", sink_rate_range=(2.0, 3.5)).unwrapped
+    for rate, seed in zip(spawned, spawned_seeds(3, 3), strict=True):
+        single.reset(seed=seed)
+        assert single.core.configs[0].drop.sink_rate == rate
+    # Spawned: no member of seed 4 draws what a member of seed 3 draws.
+    assert not set(spawned) & set(_first_sink_rates(4, "spawn"))
+    assert min(spawned_seeds(0, 64)) > 10**6 and len(set(spawned_seeds(0, 64) + spawned_seeds(1, 64))) == 128
+    with pytest.raises(ValueError, match="member_seeds"):
+        SB3VecEnv(_vec(num_envs=2), "zoo")
 
 
 def test_short_ppo_run_on_the_native_vector_env():
