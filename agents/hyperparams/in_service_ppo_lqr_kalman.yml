@@ -8,7 +8,10 @@
 # Rules fixed before training: as in_service_sac_lqr_kalman.yml (seeds 0-4, best/ by validation return, the
 # median seed by final in_service_monte_carlo validation return reported; the agent adds to its base if the 95 %
 # bootstrap interval of its IQM normalized score on in_service_monte_carlo lies above lqr_kalman's score).
+# member_seeds: spawn as in_service_sac_lqr_kalman.yml (independent scenario streams per seed; the first run's,
+# with SB3's seed + i, are in docs/agents/in-service.md).
 gear_env/DropTest-v1:
+  member_seeds: spawn
   residual: "dict(base='lqr_kalman', scale=0.2, features=True, shaping=dict(base_difference=1.0))"
   n_envs: 16
   n_timesteps: !!float 6e5

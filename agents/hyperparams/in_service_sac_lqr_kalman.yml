@@ -13,7 +13,12 @@
 # validation return (--select return); the policy reported is the seed whose final in_service_monte_carlo
 # validation return is the median of the five.  The agent adds to its base if the 95 % bootstrap interval of
 # its IQM normalized score on in_service_monte_carlo lies above lqr_kalman's score.
+#
+# member_seeds: spawn (added 2026-12-20, before the second run of these seeds): the first run seeded member i of
+# seed k with k + i (SB3's convention), so the five seeds shared all but one of their 16 scenario streams; its
+# figures are in docs/agents/in-service.md.  The rules above are unchanged.
 gear_env/DropTest-v1:
+  member_seeds: spawn
   residual: "dict(base='lqr_kalman', scale=0.2, features=True, zero_init=True, shaping=dict(base_difference=1.0))"
   n_envs: 16
   n_timesteps: !!float 2e5
