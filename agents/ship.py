@@ -122,7 +122,9 @@ def check_shipping_rule(source, runs: dict, rule: str | None = None) -> dict:
     source = Path(source)
     run = source.parent if source.name == "best" else source
     seed = int(json.loads((run / "train.json").read_text())["seed"])
-    if seed != shipping["seed"] or run.resolve() != Path(runs[seed]).resolve():
+    if seed not in runs or run.resolve() != Path(runs[seed]).resolve():
+        raise ValueError(f"{source} is not one of the runs {sorted(runs)} it is shipped with")
+    if seed != shipping["seed"]:
         raise ValueError(
             f"{source} is seed {seed}'s run; the rule stated before training picks seed {shipping['seed']} "
             f"({shipping['description']}): ship {runs[shipping['seed']]}"

@@ -257,6 +257,8 @@ def test_shipping_refuses_a_seed_the_rule_did_not_pick(two_seeds):
     with pytest.raises(ValueError, match=f"picks seed {chosen}"):
         check_shipping_rule(out / f"seed{1 - chosen}" / "best", runs)
     assert check_shipping_rule(out / f"seed{1 - chosen}", runs, f"seed:{1 - chosen}")["seed"] == 1 - chosen
+    with pytest.raises(ValueError, match="not one of the runs"):
+        check_shipping_rule(out / f"seed{chosen}", {1 - chosen: runs[1 - chosen]})
 
 
 @pytest.mark.parametrize("listing", [False, True], ids=["seeds_dirs", "seeds_json"])
