@@ -6,7 +6,10 @@
 #
 # Rule fixed before training (the shipped seed): as in_service_sac.yml, the seed of median final
 # in_service_monte_carlo validation return among seeds 0-4, best/ chosen by the validation return.
+# member_seeds: spawn as in_service_sac.yml (independent scenario streams per seed; the earlier runs', with
+# SB3's seed + i, are in docs/agents/in-service.md).
 gear_env/DropTest-v1:
+  member_seeds: spawn
   residual: "dict(base='metering_pin', scale=0.2, features=True, shaping=dict(base_difference=1.0))"
   n_envs: 16
   n_timesteps: !!float 6e5

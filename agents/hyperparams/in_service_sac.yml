@@ -10,7 +10,12 @@
 # Rule fixed before training (the shipped seed): the five seeds 0-4 are trained with these settings; each
 # seed's best/ model is chosen by its validation return (--select return); the policy reported as "the" agent
 # is the seed whose final in_service_monte_carlo validation return is the median of the five.
+#
+# member_seeds: spawn (added 2026-12-20, before the third run of these seeds): the earlier runs seeded member i
+# of seed k with k + i (SB3's convention), so the five seeds shared all but one of their 16 scenario streams; their
+# figures are in docs/agents/in-service.md.  The rule above is unchanged.
 gear_env/DropTest-v1:
+  member_seeds: spawn
   residual: "dict(base='metering_pin', scale=0.2, features=True, zero_init=True, shaping=dict(base_difference=1.0))"
   n_envs: 16
   n_timesteps: !!float 2e5
