@@ -196,12 +196,15 @@ def drop_speed(batch_size: int = 4096, reference: PendulumReference | None = Non
         dp.drop_derivatives(y, params, command, out)
         return out
 
+    comparison = {}
     try:
         from scipy.integrate import solve_ivp
     except ImportError:  # a core install (no scipy): the comparison is left out, the rest is timed
-        solve_ivp = None
-    if solve_ivp is not None:
+        pass
+    else:
         solve_ivp_time = best_time(lambda: solve_ivp(rhs, (0.0, config.duration), y0, rtol=1e-6), repeats=1)
+        comparison["solve_ivp_rk45_rtol1e-6_s"] = solve_ivp_time
+        comparison["single_drop_speedup_over_solve_ivp"] = solve_ivp_time / single_simulation
 
     def integrate_batch(state, params, command):
         return integrate.trajectory(
@@ -219,16 +222,12 @@ def drop_speed(batch_size: int = 4096, reference: PendulumReference | None = Non
     else:
         batch_total = work / reference.measure("batch_env_steps_per_s", lambda: integrate_batch(*many), work, 2)
     per_drop = batch_total / batch_size
-    figures = {
+    return {
         "drop_duration_s": config.duration,
         "time_step_s": config.time_step,
         "max_substep_s": config.max_substep,
         "single_drop_test_s": single_simulation,
-    }
-    if solve_ivp is not None:
-        figures["solve_ivp_rk45_rtol1e-6_s"] = solve_ivp_time
-        figures["single_drop_speedup_over_solve_ivp"] = solve_ivp_time / single_simulation
-    return figures | {
+        **comparison,
         "core_single_drop_s": single_core,
         "batch_size": batch_size,
         "core_batch_total_s": batch_total,
