@@ -202,8 +202,8 @@ def test_stiff_switch_to_smallest_orifice_stays_stable():
         run["unsprung_position"][i],
         run["unsprung_velocity"][i],
     )
-    steps = integrate.substep_count(
-        integrate.DROP_TEST, batch_state[0], params, np.array([small]), config.time_step, config.max_substep
+    steps = integrate.advance(
+        integrate.DROP_TEST, batch_state, params[None], np.array([[small]]), config.time_step, config.max_substep
     )
     assert steps > round(config.time_step / config.max_substep)
 

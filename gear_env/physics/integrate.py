@@ -40,23 +40,6 @@ THREADED_MIN_BATCH = 256
 PARALLEL_CHUNKS = 64
 
 
-@kernel
-def stiffness_rate(model, state, params, command):
-    """Dispatch to the model's ``stiffness_rate`` (for :func:`substep_count`; a new model goes here and in
-    :func:`_advance`)."""
-    if model == DROP_TEST:
-        return drop.drop_stiffness_rate(state, params, command)
-    elif model == LUMPED_MASS:
-        return drop.lumped_stiffness_rate(state, params, command)
-    elif model == ACTUATOR:
-        return actuator.actuator_stiffness_rate(state, params, command)
-    elif model == RETRACTION:
-        return retraction.retraction_stiffness_rate(state, params, command)
-    elif model == GAS_STROKE:
-        return strut.gas_stroke_stiffness_rate(state, params, command)
-    raise ValueError("unknown model id")
-
-
 @inline_kernel
 def _rk4_substeps(derivatives, y, p, u, h, n, k1, k2, k3, k4, tmp):
     """``n`` RK4 steps of ``h`` of one member with the model's ``derivatives``."""
@@ -82,12 +65,6 @@ def _substeps_for_rate(rate, dt, max_substep):
     by_accuracy = np.ceil(dt / max_substep)
     by_stability = np.ceil(dt * rate / STABLE_RATE_STEP)
     return int(max(1.0, by_accuracy, by_stability))
-
-
-@kernel
-def substep_count(model, y, p, u, dt, max_substep):
-    """Number of RK4 sub-steps one member takes over ``dt``."""
-    return _substeps_for_rate(stiffness_rate(model, y, p, u), dt, max_substep)
 
 
 @inline_kernel
