@@ -67,12 +67,15 @@ def check_non_finite_action(env_class, vector_class, scenario, bad):
         np.testing.assert_array_equal(getattr(env.core, name), value, err_msg=name)
     one, two = env.step(np.array([-0.4])), twin.step(np.array([-0.4]))
     np.testing.assert_array_equal(one[0], two[0])
-    vector = vector_class(2)
-    vector.reset(seed=0)
-    state = vector.core.state.copy()
-    with pytest.raises(ValueError, match="finite"):
-        vector.step(np.array([[0.0], [bad]]))
-    np.testing.assert_array_equal(vector.core.state, state)
+    # Two members, and one (whose float action takes the single environment's path).
+    for actions in (np.array([[0.0], [bad]]), np.array([[bad]], dtype=np.float32)):
+        vector = vector_class(len(actions))
+        vector.reset(seed=0)
+        state, command = vector.core.state.copy(), vector.core.command.copy()
+        with pytest.raises(ValueError, match="finite"):
+            vector.step(actions)
+        np.testing.assert_array_equal(vector.core.state, state)
+        np.testing.assert_array_equal(vector.core.command, command)
 
 
 def check_clipping(env_class, steps=40):
@@ -125,7 +128,17 @@ def _compare_infos(got, expected, info_keys, ended):
 
 
 def check_vector_equals_singles(env_class, vector_class, info_keys, mode, scenario, max_steps, steps, actions):
-    """The vector env equals ``n`` single envs (same seeds) to 1e-12, across autoresets; returns ends seen."""
+    """The vector env equals ``n`` single envs (same seeds) to 1e-12, across autoresets; returns ends seen.
+
+    Then the same for one member given float32 actions (the vector step's single-member path).
+    """
+    ends = _check_against_singles(env_class, vector_class, info_keys, mode, scenario, max_steps, steps, actions)
+    one = actions[:, :1].astype(np.float32)
+    _check_against_singles(env_class, vector_class, info_keys, mode, scenario, max_steps, steps, one)
+    return ends
+
+
+def _check_against_singles(env_class, vector_class, info_keys, mode, scenario, max_steps, steps, actions):
     n = actions.shape[1]
     vector = vector_class(n, max_episode_steps=max_steps, autoreset_mode=mode, **scenario)
     reference = _singles(env_class, n, max_steps, mode, scenario)

@@ -217,9 +217,13 @@ class GearVectorEnv(gym.vector.VectorEnv):
 
     def step(self, actions):
         core = self.core
-        actions = np.asarray(actions, dtype=np.float64)
-        if actions.size != self.num_envs:
-            raise ValueError(f"actions must have shape ({self.num_envs}, 1), got {actions.shape}")
+        # One member given a float array: its Python float, as the single environment takes it (the same
+        # command bit for bit, without the conversion to a float64 array and the array work of a batch).
+        one = self.num_envs == 1 and type(actions) is np.ndarray and actions.size == 1 and actions.dtype.char in "efd"
+        if not one:
+            actions = np.asarray(actions, dtype=np.float64)
+            if actions.size != self.num_envs:
+                raise ValueError(f"actions must have shape ({self.num_envs}, 1), got {actions.shape}")
         mode = self.autoreset_mode
         # count_nonzero is a plain C call, several times cheaper than ndarray.any() on a small batch.
         pending = np.count_nonzero(self._autoreset)
@@ -228,7 +232,10 @@ class GearVectorEnv(gym.vector.VectorEnv):
                 f"sub-environments {np.flatnonzero(self._autoreset).tolist()} ended; "
                 "reset them with reset(options={'reset_mask': mask}) before stepping (autoreset_mode DISABLED)"
             )
-        core.set_command(actions.reshape(-1))
+        if one:
+            core.set_command_one(actions.item())
+        else:
+            core.set_command(actions.reshape(-1))
         if mode is _NEXT_STEP and pending:
             restart = self._autoreset
             core.step(~restart)

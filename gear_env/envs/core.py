@@ -205,12 +205,6 @@ class Simulator:
 
     def set_command(self, actions: np.ndarray, mask: np.ndarray | None = None) -> None:
         """Map actions ``(N,)`` in ``[-1, 1]`` (clipped) to held inputs; raise on NaN/inf before any change."""
-        if mask is None and self.num_members == 1 and actions.dtype == np.float64:
-            # Python float arithmetic is NumPy's float64 on one element, several times cheaper; NaN/inf raise below.
-            value = actions.item()
-            if math.isfinite(value):
-                self.set_command_one(value)
-                return
         if not np.isfinite(actions).all():
             bad = np.flatnonzero(~np.isfinite(actions))
             raise ValueError(f"action must be finite, got {actions[bad].tolist()} for member(s) {bad.tolist()}")
