@@ -6,6 +6,8 @@ it without bottoming; the recorded convergence check passes; the scores are 0 fo
 optimum.
 """
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -17,6 +19,7 @@ from baselines.optimum import SUBSET_SIZE, normalized_scores, optima  # noqa: E4
 from baselines.optimum.data import load  # noqa: E402
 from baselines.optimum.generate import CHECK_DROPS  # noqa: E402
 from baselines.optimum.histories import controller_histories, drop_configs, suite_named  # noqa: E402
+from baselines.optimum.report import REPORTS, results_table, write_reports  # noqa: E402
 from baselines.optimum.schedule import step_schedule  # noqa: E402
 from baselines.optimum.solver import DropProblem  # noqa: E402
 from gear_env.metrics import flat_force_bound  # noqa: E402
@@ -102,6 +105,8 @@ def test_stored_schedule_replays_to_its_optimum(name, configs):
 
 
 def test_recorded_convergence_check():
+    # What the shipped file records of its check (its recomputation, minutes of SLSQP per drop, is
+    # ``python -m baselines.optimum --check``): every check drop, each within the claims, on the shipped optimum.
     checks = load()["convergence"]
     assert {(c["suite"], c["drop"]) for c in checks} == {(s, d) for s, drops in CHECK_DROPS.items() for d in drops}
     for check in checks:
@@ -151,3 +156,38 @@ def test_bad_input_raises():
     zero = optima("monte_carlo") + 0.5
     full = normalized_scores("monte_carlo", np.full(64, 2.0), zero)
     np.testing.assert_array_equal(normalized_scores("monte_carlo", np.full(4, 2.0), zero[:4]), full[:4])
+
+
+def test_docs_tables_are_generated_from_the_file(tmp_path):
+    written = write_reports(load(), tmp_path)
+    assert [p.name for p in written] == list(REPORTS)
+    for path in written:
+        committed = Path(__file__).parents[1] / "docs" / "results" / path.name
+        assert committed.read_text() == path.read_text(), (
+            "regenerate: python -m baselines.optimum --report docs/results"
+        )
+
+
+def test_monte_carlo_row_is_over_the_drops_some_controller_did_not_bottom():
+    def drop(best, optimum, bound, bottomed):
+        return {
+            "best_controller": "lqr",
+            "best_controller_peak_W": best,
+            "optimum_W": optimum,
+            "flat_force_bound_W": bound,
+            "controllers": {"lqr": {"bottomed": bottomed}, "passive": {"bottomed": bottomed}},
+            "source": "schedule",
+            "replay_error_W": 0.0,
+            "schedule": {"success": True, "compression_in_window": True},
+        }
+
+    data = {
+        "suites": {"mc": {"drops": [drop(2.0, 1.8, 1.5, False), drop(9.0, 9.0, 1.0, True), drop(3.0, 2.7, 2.5, False)]}}
+    }
+    row = results_table(data).splitlines()[2]
+    # Means over drops 0 and 2 only: peak 2.5, optimum 2.25, gain 10 %, bound 2.0, optimum / bound (1.2 + 1.08)/2.
+    assert row == (
+        "| `mc` | 2 of 3 | mean 2.5000 (best: `lqr` 2) | mean 2.2500 | mean 10.00 % (from 10.00 to 10.00 %) "
+        "| mean 2.0000 | mean 1.140 |"
+    )
+    assert "every controller bottomed on 1 of `mc`" in results_table(data)

@@ -4,7 +4,8 @@ Options: ``--suites a,b`` (default every DropTest suite; the file's other suites
 ``--knots K`` (default 40), ``--workers N`` (processes solving the drops), ``--check`` (the convergence check
 on the chosen drops of the suites run), ``--quick`` (the Monte-Carlo suites' first 8 drops, written to
 ``optima_quick.json`` unless ``--out``: a smoke run, not the shipped figures), ``--drops N`` (Monte-Carlo
-drops). The file is saved after every drop; a suite left unfinished (``"complete": false``) resumes. Prints
+drops), ``--report DIR`` (write the docs' Markdown tables of the data file into ``DIR`` and solve nothing). The
+file is saved after every drop; a suite left unfinished (``"complete": false``) resumes. Prints
 one row per drop (suite, drop, best controller and its peak, the optimum, the gain over the controller) and
 the wall time.
 """
@@ -21,6 +22,7 @@ import gear_env
 from baselines.benchmark.drop_test import SUITES
 from baselines.optimum.data import DATA_FILE, SUBSET_SIZE
 from baselines.optimum.generate import DEFAULT_KNOTS, convergence, optimize_suite
+from baselines.optimum.report import write_reports
 
 QUICK_SIZE = 8
 
@@ -42,7 +44,12 @@ def main(argv=None) -> int:
     parser.add_argument("--check", action="store_true", help="run the convergence check")
     parser.add_argument("--quick", action="store_true", help=f"{QUICK_SIZE} Monte-Carlo drops (a smoke run)")
     parser.add_argument("--drops", type=int, help=f"Monte-Carlo drops (default {SUBSET_SIZE}, {QUICK_SIZE} --quick)")
+    parser.add_argument("--report", type=Path, help="write the data file's Markdown tables into this directory")
     args = parser.parse_args(argv)
+    if args.report:
+        for path in write_reports(json.loads((args.out or DATA_FILE).read_text()), args.report):
+            print(f"wrote {path}")
+        return 0
     names = args.suites.split(",") if args.suites else [s.name for s in SUITES]
     known = {s.name: s for s in SUITES}
     unknown = [n for n in names if n not in known]
