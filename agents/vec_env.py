@@ -31,6 +31,18 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 MEMBER_SEEDS = ("sb3", "spawn")
 
 
+def _member_info(info: dict[str, Any], i: int) -> dict[str, Any]:
+    """Member ``i``'s entries of a vector ``info``, as a single environment's: the keys its ``_key`` masks mark,
+    nested dicts (``metrics``) alike, and no masks."""
+    member = {}
+    for key, values in info.items():
+        mask = info.get(f"_{key}")
+        if key.startswith("_") or (mask is not None and not mask[i]):
+            continue
+        member[key] = _member_info(values, i) if isinstance(values, dict) else values[i]
+    return member
+
+
 def spawned_seeds(seed: int, num_members: int) -> list[int]:
     """Member ``i``'s seed for the run seed ``seed``: the state of the ``i``-th child of
     ``numpy.random.SeedSequence(seed)``, as a 63-bit integer (far from the benchmark's small suite seeds)."""
@@ -92,15 +104,10 @@ class SB3VecEnv(VecEnv):
         return observations, np.asarray(rewards, dtype=np.float32), dones, infos
 
     def _unbatch(self, info: dict[str, Any]) -> list[dict[str, Any]]:
-        """Gymnasium's dict of arrays (with ``_key`` masks) to SB3's list of dicts."""
-        infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
-        for key, values in info.items():
-            if key.startswith("_") or key in ("final_obs", "final_info"):
-                continue
-            mask = info.get(f"_{key}", np.ones(self.num_envs, dtype=bool))
-            for i in np.flatnonzero(mask):
-                infos[i][key] = values[i] if not isinstance(values, dict) else {k: v[i] for k, v in values.items()}
-        return infos
+        """Gymnasium's dict of arrays (with ``_key`` masks) to SB3's list of dicts (``final_obs`` and
+        ``final_info`` left to :meth:`step_wait`)."""
+        entries = {key: values for key, values in info.items() if key not in ("final_obs", "final_info")}
+        return [_member_info(entries, i) for i in range(self.num_envs)]
 
     def close(self) -> None:
         self.env.close()

@@ -12,11 +12,12 @@ from stable_baselines3 import PPO  # noqa: E402
 from stable_baselines3.common.vec_env import VecMonitor  # noqa: E402
 
 from agents.vec_env import SB3VecEnv, spawned_seeds  # noqa: E402
+from gear_env.registry import VERSIONS  # noqa: E402
 
 
-def _vec(num_envs=4, mode=AutoresetMode.SAME_STEP, **kwargs):
+def _vec(num_envs=4, mode=AutoresetMode.SAME_STEP, env_id="gear_env/DropTest-v0", **kwargs):
     # A vector entry point takes its arguments as plain keyword arguments.
-    return gym.make_vec("gear_env/DropTest-v0", num_envs=num_envs, autoreset_mode=mode, **kwargs)
+    return gym.make_vec(env_id, num_envs=num_envs, autoreset_mode=mode, **kwargs)
 
 
 def test_adapter_refuses_next_step_autoreset():
@@ -24,20 +25,25 @@ def test_adapter_refuses_next_step_autoreset():
         SB3VecEnv(_vec(mode=AutoresetMode.NEXT_STEP))
 
 
-def test_adapter_reports_terminal_observation_and_metrics():
-    venv = SB3VecEnv(_vec(num_envs=3, max_episode_steps=40))
+@pytest.mark.parametrize("env_id", VERSIONS)
+def test_adapter_reports_terminal_observation_and_metrics(env_id):
+    venv = SB3VecEnv(_vec(num_envs=3, env_id=env_id, max_episode_steps=40))
     venv.seed(7)
     obs = venv.reset()
-    assert obs.shape == (3, 8)
+    shape = venv.observation_space.shape
+    assert obs.shape == (3, *shape)
     for _ in range(40):
         obs, rewards, dones, infos = venv.step(np.zeros((3, 1), dtype=np.float32))
         assert np.all(np.isfinite(obs))
-    # The 40-step limit ended every episode on the last step, by truncation.
+    # The 40-step limit ended every episode on the last step, by truncation (none reaches its end that soon).
     assert dones.all()
+    single = gym.make(env_id).unwrapped
+    single.reset(seed=0)
     for info in infos:
         assert info["TimeLimit.truncated"]
-        assert info["terminal_observation"].shape == (8,)
-        assert "peak_ground_force" in info["metrics"]
+        assert info["terminal_observation"].shape == shape
+        # A single environment's metrics: the same keys, no vector masks.
+        assert set(info["metrics"]) == set(single.core.metrics(0))
     # SAME_STEP: the returned observation is already the next episode's first one.
     assert not np.allclose(obs, np.stack([info["terminal_observation"] for info in infos]))
 
