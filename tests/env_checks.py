@@ -10,9 +10,12 @@ from gymnasium.utils.env_checker import check_env
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 from gymnasium.wrappers import TimeLimit
 
+from gear_env.registry import VERSIONS
 
-def check_checkers(env_id, env_class, scenario):
-    """Gymnasium's checker (every warning an error, all render modes) and SB3's on ``env_id``."""
+
+def check_checkers(env_id, scenario):
+    """Gymnasium's checker (every warning an error, all render modes) and SB3's on ``env_id`` (its registered
+    class, :data:`gear_env.registry.VERSIONS`)."""
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
     with warnings.catch_warnings():
@@ -21,7 +24,7 @@ def check_checkers(env_id, env_class, scenario):
         warnings.filterwarnings("ignore", message=".*is out of date", category=DeprecationWarning)
         check_env(gym.make(env_id, **scenario).unwrapped)
         check_env(gym.make(env_id, render_mode="rgb_array", **scenario).unwrapped)
-        sb3_check_env(env_class(**scenario), warn=True)
+        sb3_check_env(VERSIONS[env_id].env_class(**scenario), warn=True)
 
 
 def check_seeded_runs(env_class, scenario, steps=150):

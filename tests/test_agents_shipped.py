@@ -7,7 +7,7 @@ semi-active controller, on the full 1,000-drop suite the README reports (the shi
 it by 0.08 %, within the spread of a 64-drop sample); Retraction force-path RMS error below the PID's with a
 peak actuator force no higher, on every suite (the quick Monte-Carlo one here).  The figures of every suite
 run at its full size must also match the ones recorded at shipping (``train.json``, written by
-``python -m agents.ship``), within the measured cross-CPU spread (``tolerances.py``).  Skipped while nothing is shipped.
+``python -m agents.ship``), within the measured cross-CPU spread (``tolerances.py``).
 """
 
 import json
@@ -37,6 +37,7 @@ def test_shipped_policies_are_small_and_documented():
         assert size < 500_000, f"{name}: {size} bytes"
         meta = json.loads((path / "train.json").read_text())
         assert meta["residual"]["base"] and 0 < meta["residual"]["scale"] <= 1
+        # The training budget (20 minutes a seed on the shipping machine) as its record says: a record, not a timing.
         assert meta["wall_time_s"] < 20 * 60, f"{name}: trained in {meta['wall_time_s']:.0f} s"
         # The README's reproduction recipe: the recorded command, with the recorded seed and requested steps (a run
         # ends on a whole rollout, so it may take a few more: DropTest's 160,000 end at 165,600).

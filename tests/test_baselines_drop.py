@@ -125,6 +125,7 @@ def test_results_schema(report):
     out, rows = report
     # The classical controllers, and the shipped DropTest policies (with the RL extra) with their targets.
     shipped = set(load_plugins()) & set(controller_names("DropTest"))
+    assert shipped == {"agent:sac"}  # agents/policies/DropTest_sac, registered by the agents plugin (the rl extra)
     keys = {
         "env",
         "suite",

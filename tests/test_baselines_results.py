@@ -46,8 +46,10 @@ def check_committed_leaderboard(env: str, out: Path) -> None:
     # Every committed row is written, cell for cell (a test may have registered more controllers).
     stale = {k: (r, written.get(k)) for k, r in classical(committed).items() if written.get(k) != r}
     assert not stale, f"docs/results/{env}.md is not what the code writes (regenerate: `{COMMAND}`): {stale}"
-    agents = {k for k in committed.keys() & written.keys() if k[1].startswith(AGENT_PREFIX)}
-    if not agents:
+    agents = {k for k in committed if k[1].startswith(AGENT_PREFIX)}
+    # A committed agent row the run did not write (a plugin that failed to load, say) fails here, not silently.
+    assert agents <= written.keys(), f"agent rows not written: {sorted(agents - written.keys())}"
+    if not agents:  # the Actuator has no shipped policy
         return
     keys = [key for key, _, fmt in ENVS[env].table if fmt != "{}"]
     recorded, now = (

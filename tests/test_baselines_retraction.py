@@ -90,6 +90,7 @@ def test_target_stows_in_time_within_supply(nominal, name):
 @pytest.mark.usefixtures("restore_agent_registry")
 def test_benchmark_quick_writes_the_schema(tmp_path):
     shipped = set(load_plugins()) & set(controller_names("Retraction"))
+    assert shipped == {"agent:td3"}  # agents/policies/Retraction_td3, registered by the agents plugin (the rl extra)
     assert benchmark.main(["--quick", "--env", "Retraction", "--out", str(tmp_path), "--no-plots"]) == 0
     rows = json.loads((tmp_path / "results.json").read_text())
     keys = {"env", "suite", "controller", "force_rms_error", "peak_actuator_force", "uplock_rate",

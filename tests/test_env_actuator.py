@@ -41,7 +41,7 @@ SCENARIOS = [
 
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_gymnasium_and_sb3_checkers(scenario):
-    check_checkers(ENV_ID, ActuatorEnv, scenario)
+    check_checkers(ENV_ID, scenario)
 
 
 def test_registered_make_and_make_vec():

@@ -59,7 +59,7 @@ def run_episode(env, action, seed=0, options=None):
 
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_gymnasium_and_sb3_checkers(scenario):
-    check_checkers("gear_env/DropTest-v0", DropTestEnv, scenario)
+    check_checkers("gear_env/DropTest-v0", scenario)
 
 
 def test_registered_make_and_make_vec():

@@ -55,7 +55,7 @@ def _episode(env, actions, seed=0, options=None):
 
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_gymnasium_and_sb3_checkers(scenario):
-    check_checkers(ID, DropTestInServiceEnv, scenario)
+    check_checkers(ID, scenario)
 
 
 def test_registered_with_the_in_service_preset_beside_an_unchanged_v0():

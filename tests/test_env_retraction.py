@@ -53,7 +53,7 @@ VERSIONS = [pytest.param(RetractionEnv, id="v0"), pytest.param(RetractionInServi
 
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_gymnasium_and_sb3_checkers(scenario):
-    check_checkers(ENV_ID, RetractionEnv, scenario)
+    check_checkers(ENV_ID, scenario)
 
 
 def test_registered_make_and_make_vec():

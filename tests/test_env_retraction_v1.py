@@ -55,7 +55,7 @@ SHORT = replace(BASE, geometry=replace(BASE.geometry, up_lock_angle=0.15))
 
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_gymnasium_and_sb3_checkers(scenario):
-    check_checkers(ENV_ID, RetractionInServiceEnv, scenario)
+    check_checkers(ENV_ID, scenario)
 
 
 def test_registered_make_and_make_vec():

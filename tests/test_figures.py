@@ -3,11 +3,26 @@
 import matplotlib.image as mpimg
 import numpy as np
 
-from gear_env.figures import retraction as retraction_figures
-from gear_env.figures import strut as strut_figures
 from gear_env.figures.__main__ import main
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+FIGURES = (
+    "fig01_retraction_geometry",
+    "fig02_retraction_force",
+    "fig05_06_actuator_simple",
+    "fig07_08_actuator_compressible",
+    "fig09_actuator_pressure",
+    "fig10_spring_force",
+    "fig11_constant_velocity",
+    "fig13_18_lumped_mass",
+    "fig21_drop_force_stroke",
+    "fig22_drop_stroke",
+    "fig23_drop_ground_force",
+    "fig24_drop_ground_force_weight",
+    "fig25_drop_gas_pressure",
+    "fig26_drop_pressure_ratio",
+    "in_service_drop",
+)
 
 
 def test_every_figure_is_written_and_not_blank(tmp_path, capsys):
@@ -15,9 +30,8 @@ def test_every_figure_is_written_and_not_blank(tmp_path, capsys):
     main(["--out", str(out)])
     paths = sorted(out.glob("*.png"))
     printed = capsys.readouterr().out
-    expected = len(strut_figures.FIGURES) + len(retraction_figures.write_all(tmp_path / "again")) + 1  # in service
-    assert len(paths) == expected
-    assert out / "in_service_drop.png" in paths
+    # The paper's figures by number, and the in-service drop's.
+    assert [p.name for p in paths] == [f"{name}.png" for name in FIGURES]
     for path in paths:
         assert str(path) in printed
         assert path.read_bytes()[:8] == PNG_SIGNATURE, path

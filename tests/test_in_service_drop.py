@@ -112,15 +112,16 @@ V0_SERIES = tuple(simulate.drop_test(NOMINAL, t_end=0.01).series)
 @pytest.mark.parametrize("orifice", [None, "schedule"], ids=["passive", "semi-active"])
 def test_v1_code_at_defaults_gives_v0_in_one_run(orifice):
     schedule = None if orifice is None else MAKER._schedule
+    # The in-service preset with its section-8 fields at their defaults is the laboratory config itself ...
     at_defaults = _with_section_8_defaults(IN_SERVICE)
     assert at_defaults == NOMINAL and not at_defaults.in_service
+    # ... and with them off their defaults but neutral, the in-service code runs and gives v0's series.
+    assert _neutral(NOMINAL).in_service
     v0 = simulate.drop_test(NOMINAL, orifice=schedule)
-    for config in (at_defaults, _neutral(NOMINAL)):
-        run = simulate.drop_test(config, orifice=schedule)
-        for name in V0_SERIES:
-            np.testing.assert_array_equal(run[name], v0[name], err_msg=name)
-    # Neutral but not default: the in-service series are there, and flat.
     neutral = simulate.drop_test(_neutral(NOMINAL), orifice=schedule)
+    for name in V0_SERIES:
+        np.testing.assert_array_equal(neutral[name], v0[name], err_msg=name)
+    # Neutral but not default: the in-service series are there, and flat.
     assert neutral.metrics["peak_drag_force"] == 0.0 and math.isnan(neutral.metrics["spin_up_time"])
     assert np.all(neutral["gas_temperature"] == 300.0) and np.all(neutral["wheel_speed"] == 0.0)
 
@@ -366,9 +367,10 @@ def test_rk4_matches_radau_for_the_in_service_drop():
     states = sol.y.T
     *_, tire, drag, ground_speed = dp.drop_loads(states, params, np.broadcast_to(command, (len(states), 1)))
     spin_up = metrics.spin_up_time(run.time, states[:, dp.WHEEL_SPEED], ground_speed, states[:, dp.Z2], 0.27)
-    assert run.metrics["peak_ground_force"] == pytest.approx(tire.max(), rel=5e-3)
-    assert run.metrics["peak_drag_force"] == pytest.approx(np.abs(drag).max(), rel=5e-3)
-    assert run.metrics["spin_up_time"] == pytest.approx(spin_up, rel=5e-3)
+    # The contract is 0.5 %; measured 1.4e-7 (peak), 2.4e-6 (drag), 1.2e-4 (spin-up): held to about 10 times those.
+    assert run.metrics["peak_ground_force"] == pytest.approx(tire.max(), rel=1e-5)
+    assert run.metrics["peak_drag_force"] == pytest.approx(np.abs(drag).max(), rel=3e-5)
+    assert run.metrics["spin_up_time"] == pytest.approx(spin_up, rel=1e-3)
 
 
 # Further checks of the in-service terms -----------------------------------------------------------

@@ -1,39 +1,14 @@
 """Each env's ``observation_scales`` is the calibration its kernel uses, and the controllers' one, bit for bit."""
 
+import importlib
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from gear_env import presets
+from gear_env import presets, simulate, units
 from gear_env.envs import actuator, drop_test, retraction
-from gear_env.simulate.actuator import HALF_SINE_INTEGRAL
-
-
-def _former_retraction_copy(config):
-    # baselines/retraction.py's own copy of the calibration before it called the environment's (1444fa6).
-    stroke, force = retraction.episode_path(config)
-    angle = config.geometry.up_lock_angle
-    return {
-        "angle": angle,
-        "angle_rate": angle / config.nominal_time,
-        "stroke": float(stroke[-1]),
-        "force": float(np.abs(force).max()),
-        "pressure": config.actuator.supply_pressure,
-        "time": config.nominal_time,
-    }
-
-
-def _former_actuator_copy(config, amplitude=None):
-    # baselines/actuator.py's own copy (1444fa6).
-    a = config.actuator
-    return {
-        "amplitude": a.velocity_gain * HALF_SINE_INTEGRAL if amplitude is None else amplitude,
-        "velocity": a.velocity_gain,
-        "pressure": a.supply_pressure,
-        "time": config.duration,
-    }
-
+from gear_env.physics import retraction as rt
 
 RETRACTIONS = [
     presets.F15_RETRACTION,
@@ -44,20 +19,36 @@ ACTUATOR_TESTS = [presets.PAPER_ACTUATOR_TEST, replace(presets.PAPER_ACTUATOR_TE
 
 
 @pytest.mark.parametrize("config", RETRACTIONS)
-def test_retraction_scales_are_the_former_baselines_copy(config):
-    expected = _former_retraction_copy(config)
-    got = retraction.observation_scales(config)
-    assert list(got) == list(expected)
-    assert all(got[key] == expected[key] for key in expected)  # exact: the same expressions
+def test_retraction_scales_are_the_linkage_and_the_working_model_path(config):
+    # The full stroke from the linkage (MODEL.md: y = ℓ(0) − ℓ(θ)), the force from the paper's constant-velocity
+    # experiment (simulate.retraction), not from the reference path the scales are computed on.
+    params = rt.pack_retraction(config)
+    up = config.geometry.up_lock_angle
+    full_stroke = rt.linkage(0.0, params)[0] - rt.linkage(up, params)[0]
+    working_model = simulate.retraction(config, mode="constant_velocity")
+    assert retraction.observation_scales(config) == {
+        "angle": up,
+        "angle_rate": up / config.nominal_time,
+        "stroke": pytest.approx(full_stroke, rel=1e-12),
+        "force": pytest.approx(np.abs(working_model["actuator_force"]).max(), rel=1e-12),
+        "pressure": config.actuator.supply_pressure,
+        "time": config.nominal_time,
+    }
 
 
 @pytest.mark.parametrize("config", ACTUATOR_TESTS)
 @pytest.mark.parametrize("amplitude", [None, 0.1])
-def test_actuator_scales_are_the_former_baselines_copy(config, amplitude):
-    expected = _former_actuator_copy(config, amplitude)
+def test_actuator_scales_are_the_half_sine_stroke(config, amplitude):
+    a = config.actuator
     got = actuator.observation_scales(config, amplitude)
-    assert list(got) == list(expected)
-    assert all(got[key] == expected[key] for key in expected)
+    # The simple model's stroke over the half sine x = sin(t/2), ∫ c_x/c_y·x dt: the paper's 4 in.
+    stroke = units.from_in(4.0) if amplitude is None else amplitude
+    assert got == {
+        "amplitude": pytest.approx(stroke, rel=1e-12),
+        "velocity": a.velocity_gain,
+        "pressure": a.supply_pressure,
+        "time": config.duration,
+    }
 
 
 @pytest.mark.parametrize("config", RETRACTIONS)
@@ -88,8 +79,7 @@ def test_drop_test_kernel_uses_the_scales():
 @pytest.mark.parametrize("name", ["retraction", "actuator"])
 def test_baselines_read_the_environment_s_calibration(name):
     # While baselines keeps a deprecated observation_scales, it must be the environment's, not a copy.
-    pytest.importorskip("control")
-    baselines = pytest.importorskip(f"baselines.{name}")
+    baselines = importlib.import_module(f"baselines.{name}")
     assert hasattr(baselines, "observation_scales"), "the deprecated alias is gone: delete this test with it"
     env_module = {"retraction": retraction, "actuator": actuator}[name]
     config = {"retraction": presets.F15_RETRACTION, "actuator": presets.PAPER_ACTUATOR_TEST}[name]

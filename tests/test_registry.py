@@ -5,6 +5,7 @@ import importlib
 import gymnasium as gym
 import numpy as np
 import pytest
+from env_checks import check_checkers
 
 import gear_env  # noqa: F401  (registers the ids)
 from gear_env.envs import ACTUATOR_ID, DROP_TEST_ID, RETRACTION_ID
@@ -69,3 +70,10 @@ def test_unknown_name_lists_the_known_ones():
         spec("Pendulum-v1")
     with pytest.raises(ValueError, match="unknown environment 'droptest'"):
         spec("droptest")
+
+
+@pytest.mark.parametrize("env", SPECS, ids=lambda env: env.id)
+def test_every_registered_id_passes_both_checkers(env):
+    # Each environment's own tests run the checkers on its randomized scenarios too; this one makes sure a new
+    # id cannot be registered without them.
+    check_checkers(env.id, {})
