@@ -740,7 +740,7 @@ class RetractionInServiceEnv(RetractionEnv):
       moment at the F-15's limit load factor, ``m·d·g·7.33`` (82.6 kg·m × 9.81 m/s² × 7.33): the hook is sized
       to hold the stowed gear through a limit manoeuvre, so an arrival that loads it more makes the retraction
       its design case.  Full input arrives at 0.52 rad/s and loads it to 10.3 kN·m (1.7 ``τ_lim``); the
-      benchmark's ``lqr_cushion`` arrives at 0.16 rad/s, 2.9 kN·m.
+      benchmark's ``lqr_cushion`` arrives at 0.16 rad/s, 2.96 kN·m on the nominal retraction.
     * **The chambers follow the stroke.**  ``V_1 = V_d + c_y·y``, ``V_2 = V_d + c_y·(y_up − y)`` with
       ``V_d`` = 4.57e-4 m³ (v0's oil, ``4·V``, split into two chambers and their lines), so the oil column's
       stiffness ``K_B·c_y²·(1/V_1 + 1/V_2)`` is v0's at mid-stroke and 10 % stiffer at either end.
