@@ -21,14 +21,14 @@ _CONVERGENCE_HEADER = (
 
 
 def _compared(drops: list) -> list:
-    """The drops where some controller did not bottom."""
+    """The drops of a Monte-Carlo suite where some controller did not bottom."""
     return [d for d in drops if not all(c["bottomed"] for c in d["controllers"].values())]
 
 
 def _suite_row(name: str, record: dict) -> tuple[str, int]:
     """The results row of one suite and how many of its drops every controller bottomed."""
     drops = record["drops"]
-    compared = _compared(drops)
+    compared = _compared(drops) if len(drops) > 1 else drops  # a single drop is its suite's figure either way
     best = np.array([d["best_controller_peak_W"] for d in compared])
     optimum = np.array([d["optimum_W"] for d in compared])
     bound = np.array([d["flat_force_bound_W"] for d in compared])
