@@ -1,7 +1,9 @@
-"""The README's two set-up commands are what CI runs, so they cannot rot unnoticed.
+"""The README's set-up commands are what CI runs, and its headline rows are the committed results: neither can rot
+unnoticed.
 
-Each is the ``bash`` block right after a ``<!-- ci: main -->`` or
-``<!-- ci: tests -->`` marker; the README may have other bash blocks.
+A set-up command is the ``bash`` block right after a ``<!-- ci: main -->`` or ``<!-- ci: tests -->`` marker (the
+README may have other bash blocks); the headline rows are the block between the markers of
+:mod:`baselines.benchmark.headline`.
 """
 
 import re
@@ -37,3 +39,16 @@ def test_ci_runs_the_readme_commands():
     assert INSTALL.replace("pip install", "pip install --quiet") in ci
     assert TEST in ci
     assert "mkdocs build --strict" in ci
+
+
+def test_readme_headline_rows_are_generated_from_the_committed_results(tmp_path):
+    from baselines.benchmark import headline
+
+    text = (ROOT / "README.md").read_text()
+    assert headline.readme_block(text) == headline.generated(), "run: python -m baselines.benchmark.headline --write"
+    # --write puts the generated rows back into a README whose block went stale, and the check then passes.
+    stale = tmp_path / "README.md"
+    stale.write_text(text.replace("| 2.386 W (", "| 2.999 W ("))
+    assert headline.main(["--readme", str(stale)]) == 1
+    assert headline.main(["--readme", str(stale), "--write"]) == 0
+    assert stale.read_text() == text and headline.main(["--readme", str(stale)]) == 0
