@@ -163,7 +163,8 @@ def test_rk4_matches_radau_across_the_orifice_range(area_in2):
     run = simulate.drop_test(NOMINAL, orifice=area, t_end=t_end)
     peak_ground, max_stroke = _radau_drop(NOMINAL, area, t_end)
     # The contract is 0.5 % (issue 18); measured, at most 1.9e-5 on the peak and 3.7e-5 on the stroke (0.02 in²),
-    # so the test holds RK4 to 3e-4: a loss of accuracy shows long before the contract is at risk.
+    # so the test holds RK4 to 3e-4 (8 to 16 times those): a loss of accuracy shows long before the contract is at
+    # risk.
     assert run.metrics["peak_ground_force"] == pytest.approx(peak_ground, rel=3e-4)
     assert run.metrics["max_stroke"] == pytest.approx(max_stroke, rel=3e-4)
     if area_in2 >= 0.2:

@@ -368,7 +368,7 @@ def test_rk4_matches_radau_for_the_in_service_drop():
     *_, tire, drag, ground_speed = dp.drop_loads(states, params, np.broadcast_to(command, (len(states), 1)))
     spin_up = metrics.spin_up_time(run.time, states[:, dp.WHEEL_SPEED], ground_speed, states[:, dp.Z2], 0.27)
     # The contract is 0.5 %; measured 1.4e-7 (peak), 2.4e-6 (drag), 1.2e-4 (spin-up): held to about 10 times those.
-    assert run.metrics["peak_ground_force"] == pytest.approx(tire.max(), rel=1e-5)
+    assert run.metrics["peak_ground_force"] == pytest.approx(tire.max(), rel=1.5e-6)
     assert run.metrics["peak_drag_force"] == pytest.approx(np.abs(drag).max(), rel=3e-5)
     assert run.metrics["spin_up_time"] == pytest.approx(spin_up, rel=1e-3)
 

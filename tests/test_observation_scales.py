@@ -20,8 +20,9 @@ ACTUATOR_TESTS = [presets.PAPER_ACTUATOR_TEST, replace(presets.PAPER_ACTUATOR_TE
 
 @pytest.mark.parametrize("config", RETRACTIONS)
 def test_retraction_scales_are_the_linkage_and_the_working_model_path(config):
-    # The full stroke from the linkage (MODEL.md: y = ℓ(0) − ℓ(θ)), the force from the paper's constant-velocity
-    # experiment (simulate.retraction), not from the reference path the scales are computed on.
+    # The full stroke from the linkage itself (MODEL.md: y = ℓ(0) − ℓ(θ)); the force as the paper's
+    # constant-velocity experiment reports it (simulate.retraction: the same inverse dynamics as the reference
+    # path, so this pins the definition, the peak |F| of that path, not the dynamics).
     params = rt.pack_retraction(config)
     up = config.geometry.up_lock_angle
     full_stroke = rt.linkage(0.0, params)[0] - rt.linkage(up, params)[0]

@@ -159,7 +159,7 @@ def test_bad_input_raises():
 
 
 def test_docs_tables_are_generated_from_the_file(tmp_path):
-    written = write_reports(load(), tmp_path)
+    written = write_reports(load(), tmp_path, "baselines/optimum/optima.json")
     assert [p.name for p in written] == list(REPORTS)
     for path in written:
         committed = Path(__file__).parents[1] / "docs" / "results" / path.name
@@ -175,15 +175,15 @@ def test_monte_carlo_row_is_over_the_drops_some_controller_did_not_bottom():
             "best_controller_peak_W": best,
             "optimum_W": optimum,
             "flat_force_bound_W": bound,
-            "controllers": {"lqr": {"bottomed": bottomed}, "passive": {"bottomed": bottomed}},
+            "controllers": {"lqr": {"bottomed": bottomed[0]}, "passive": {"bottomed": bottomed[1]}},
             "source": "schedule",
             "replay_error_W": 0.0,
             "schedule": {"success": True, "compression_in_window": True},
         }
 
-    data = {
-        "suites": {"mc": {"drops": [drop(2.0, 1.8, 1.5, False), drop(9.0, 9.0, 1.0, True), drop(3.0, 2.7, 2.5, False)]}}
-    }
+    # Drop 1 bottomed every controller (left out); on drop 2 one of them did not bottom (kept).
+    drops = [drop(2.0, 1.8, 1.5, (False, False)), drop(9.0, 9.0, 1.0, (True, True)), drop(3.0, 2.7, 2.5, (True, False))]
+    data = {"suites": {"mc": {"drops": drops}}}
     row = results_table(data).splitlines()[2]
     # Means over drops 0 and 2 only: peak 2.5, optimum 2.25, gain 10 %, bound 2.0, optimum / bound (1.2 + 1.08)/2.
     assert row == (
@@ -191,3 +191,5 @@ def test_monte_carlo_row_is_over_the_drops_some_controller_did_not_bottom():
         "| mean 2.0000 | mean 1.140 |"
     )
     assert "every controller bottomed on 1 of `mc`" in results_table(data)
+    with pytest.raises(ValueError, match="unfinished"):
+        results_table({"suites": {"mc": {"drops": drops, "complete": False, "num_drops": 3}}})

@@ -9,6 +9,8 @@ README may have other bash blocks); the headline rows are the block between the 
 import re
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 INSTALL = '.venv/bin/pip install -e ".[all]"'
 TEST = ".venv/bin/python -m pytest -q"
@@ -52,3 +54,7 @@ def test_readme_headline_rows_are_generated_from_the_committed_results(tmp_path)
     assert headline.main(["--readme", str(stale)]) == 1
     assert headline.main(["--readme", str(stale), "--write"]) == 0
     assert stale.read_text() == text and headline.main(["--readme", str(stale)]) == 0
+    # A block whose markers are missing or out of order is refused, not guessed at.
+    swapped = text.replace(headline.START, "@@").replace(headline.END, headline.START).replace("@@", headline.END)
+    with pytest.raises(ValueError, match="one line"):
+        headline.readme_block(swapped)

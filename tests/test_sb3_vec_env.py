@@ -91,3 +91,16 @@ def test_short_ppo_run_on_the_native_vector_env():
     assert len(model.ep_info_buffer) >= 8
     action, _ = model.predict(venv.reset(), deterministic=True)
     assert action.shape == (8, 1)
+
+
+def test_member_info_keeps_what_the_masks_mark_and_drops_the_masks():
+    from agents.vec_env import _member_info
+
+    info = {
+        "time": np.array([0.1, 0.2]),
+        "_time": np.array([True, True]),
+        "metrics": {"peak": np.array([0.0, 3.0]), "_peak": np.array([False, True])},
+        "_metrics": np.array([False, True]),
+    }
+    assert _member_info(info, 0) == {"time": 0.1}
+    assert _member_info(info, 1) == {"time": 0.2, "metrics": {"peak": 3.0}}

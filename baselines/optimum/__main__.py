@@ -25,6 +25,8 @@ from baselines.optimum.generate import DEFAULT_KNOTS, convergence, optimize_suit
 from baselines.optimum.report import write_reports
 
 QUICK_SIZE = 8
+#: The repository, for naming the data file in a report.
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _commit() -> str | None:
@@ -46,8 +48,10 @@ def main(argv=None) -> int:
     parser.add_argument("--drops", type=int, help=f"Monte-Carlo drops (default {SUBSET_SIZE}, {QUICK_SIZE} --quick)")
     parser.add_argument("--report", type=Path, help="write the data file's Markdown tables into this directory")
     args = parser.parse_args(argv)
+    out = args.out or (Path("optima_quick.json") if args.quick else DATA_FILE)
     if args.report:
-        for path in write_reports(json.loads((args.out or DATA_FILE).read_text()), args.report):
+        source = out.resolve().relative_to(ROOT) if out.resolve().is_relative_to(ROOT) else out
+        for path in write_reports(json.loads(out.read_text()), args.report, source.as_posix()):
             print(f"wrote {path}")
         return 0
     names = args.suites.split(",") if args.suites else [s.name for s in SUITES]
@@ -55,7 +59,6 @@ def main(argv=None) -> int:
     unknown = [n for n in names if n not in known]
     if unknown:
         parser.error(f"unknown suites {unknown}; choose from {list(known)}")
-    out = args.out or (Path("optima_quick.json") if args.quick else DATA_FILE)
 
     command = "python -m baselines.optimum " + " ".join(sys.argv[1:] if argv is None else argv)
     start = time.perf_counter()

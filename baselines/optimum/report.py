@@ -27,8 +27,12 @@ def _compared(drops: list) -> list:
 
 def _suite_row(name: str, record: dict) -> tuple[str, int]:
     """The results row of one suite and how many of its drops every controller bottomed."""
+    if not record.get("complete", True):
+        raise ValueError(f"suite {name!r} is an unfinished run ({record['num_drops']} drops): finish it first")
     drops = record["drops"]
     compared = _compared(drops) if len(drops) > 1 else drops  # a single drop is its suite's figure either way
+    if not compared:
+        raise ValueError(f"no drop of {name!r} where some controller did not bottom")
     best = np.array([d["best_controller_peak_W"] for d in compared])
     optimum = np.array([d["optimum_W"] for d in compared])
     bound = np.array([d["flat_force_bound_W"] for d in compared])
@@ -79,7 +83,9 @@ def results_table(data: dict) -> str:
 
 def convergence_table(data: dict) -> str:
     """The convergence check's table of ``data`` and its largest differences."""
-    checks = data["convergence"]
+    checks = data.get("convergence") or []
+    if not checks:
+        raise ValueError("the data file holds no convergence check (python -m baselines.optimum --check)")
     knots = {c["knots"] for c in checks}
     fine = {c["halved_spacing_knots"] for c in checks}
     if len(knots) != 1 or len(fine) != 1:
@@ -98,22 +104,23 @@ def convergence_table(data: dict) -> str:
     return "\n".join([header, *rows]) + "\n\n" + largest + "\n"
 
 
-_SOURCE = (
-    "Generated from `baselines/optimum/optima.json` by `python -m baselines.optimum --report DIR` (each suite's "
-    "record there keeps the command that made it).\n\n"
-)
-
 #: The files ``--report DIR`` writes, and what each holds.
 REPORTS = {"optimum.md": results_table, "optimum_convergence.md": convergence_table}
 
 
-def write_reports(data: dict, directory) -> list:
-    """Write :data:`REPORTS` of ``data`` into ``directory``; returns their paths."""
+def write_reports(data: dict, directory, source: str) -> list:
+    """Write :data:`REPORTS` of ``data``, read from the file named ``source``, into ``directory``; returns their
+    paths."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
+    header = (
+        f"Generated from `{source}` by `python -m baselines.optimum --report DIR` (each suite's record there keeps "
+        "the command that made it).\n\n"
+    )
+    tables = {name: table(data) for name, table in REPORTS.items()}  # every table made before any is written
     paths = []
-    for name, table in REPORTS.items():
+    for name, table in tables.items():
         path = directory / name
-        path.write_text(_SOURCE + table(data))
+        path.write_text(header + table)
         paths.append(path)
     return paths

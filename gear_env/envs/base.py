@@ -32,6 +32,14 @@ def box_spaces(low, high):
     return action, observation
 
 
+def _one_float(action) -> float | None:
+    """A float array of one element as its Python float (exact, and cheaper than the conversion to a float64
+    array), else ``None``: half, single or double precision, any shape."""
+    if type(action) is np.ndarray and action.size == 1 and action.dtype.char in "efd":
+        return action.item()
+    return None
+
+
 def _read_only_masks(keys: int, members: int) -> tuple:
     """``keys`` all-true ``(members,)`` bool rows, read-only: a step's ``info`` masks, made once rather than
     one copy and a view per key every step."""
@@ -71,10 +79,8 @@ class GearEnv(gym.Env):
         return self.core.obs[0].copy(), self.core.info(0)
 
     def step(self, action):
-        if type(action) is np.ndarray and action.shape == (1,) and action.dtype.char in "efd":
-            # Half, single or double: item() is a Python float, exact as the conversion below, and cheaper.
-            value = action.item()
-        else:
+        value = _one_float(action)
+        if value is None:
             action = np.asarray(action, dtype=np.float64)
             if action.size != 1:
                 raise ValueError(f"action must have shape (1,), got shape {action.shape}")
@@ -219,8 +225,8 @@ class GearVectorEnv(gym.vector.VectorEnv):
         core = self.core
         # One member given a float array: its Python float, as the single environment takes it (the same
         # command bit for bit, without the conversion to a float64 array and the array work of a batch).
-        one = self.num_envs == 1 and type(actions) is np.ndarray and actions.size == 1 and actions.dtype.char in "efd"
-        if not one:
+        one = _one_float(actions) if self.num_envs == 1 else None
+        if one is None:
             actions = np.asarray(actions, dtype=np.float64)
             if actions.size != self.num_envs:
                 raise ValueError(f"actions must have shape ({self.num_envs}, 1), got {actions.shape}")
@@ -232,10 +238,10 @@ class GearVectorEnv(gym.vector.VectorEnv):
                 f"sub-environments {np.flatnonzero(self._autoreset).tolist()} ended; "
                 "reset them with reset(options={'reset_mask': mask}) before stepping (autoreset_mode DISABLED)"
             )
-        if one:
-            core.set_command_one(actions.item())
-        else:
+        if one is None:
             core.set_command(actions.reshape(-1))
+        else:
+            core.set_command_one(one)
         if mode is _NEXT_STEP and pending:
             restart = self._autoreset
             core.step(~restart)
