@@ -48,7 +48,7 @@ environment: ``A₀`` the largest reference amplitude (the top of
 | 0 | tracking error ``(y_ref − y)`` / ``A₀`` | m | -3 | 3 |
 | 1 | displacement ``y`` / ``A₀`` (from the 25 in start) | m | -3 | 3 |
 | 2 | velocity / ``v₀`` (the simple model's is ``(c_x/c_y)·x``) | m/s | -5 | 5 |
-| 3 | load pressure / ``P_s`` | Pa | -1.5 | 1.5 |
+| 3 | load pressure / ``P_s`` (within about ±0.002 under the paper's load) | Pa | -1.5 | 1.5 |
 | 4 | reference ``y_ref(t)`` / ``A₀`` | m | -3 | 3 |
 | 5–7 | preview ``y_ref(t + k·Δt)`` / ``A₀``, ``k`` = 10, 20, 40 steps (:data:`PREVIEW_STEPS`) | m | -3 | 3 |
 | 8 | servo signal held over the last step (makes the action-rate penalty Markov) | - | -1 | 1 |
@@ -80,7 +80,9 @@ uniformly from it with ``np_random`` at every reset.
   ever returned.
 * Truncation: by the registered ``max_episode_steps`` (931 steps: the paper's
   8π s at the 0.027 s step shortened so that a whole number of steps ends at
-  8π s, as :func:`gear_env.simulate.actuator_test` does) through ``TimeLimit``;
+  8π s, as :func:`gear_env.simulate.actuator_test` does) through ``TimeLimit``
+  (for the default test: a ``config`` of another duration wants
+  ``gym.make(..., max_episode_steps=n)`` with its own ``n``);
   :class:`ActuatorVectorEnv` truncates itself.  The reference holds its last
   value beyond the test's duration.
 

@@ -15,8 +15,9 @@ is about 2.03 W.
 
 Physics, integration and figures of merit are the package's own
 (:func:`gear_env.physics.drop.drop_forces`, :func:`gear_env.physics.integrate.advance`,
-:func:`gear_env.metrics.drop_metrics`): a constant action reproduces
-:func:`gear_env.simulate.drop_test` with the same fixed orifice exactly.
+:func:`gear_env.metrics.drop_metrics`): a constant action given in float64 reproduces
+:func:`gear_env.simulate.drop_test` with the same fixed orifice exactly (a float32 action is the float32
+nearest it: the orifice area moves by a part in 10⁸).
 
 :class:`DropTestSimulator` is the batched core (state, reward, observation,
 termination); :class:`DropTestEnv` is one drop, :class:`DropTestVectorEnv`
@@ -52,7 +53,7 @@ speed at the top of the sink-rate range (at least 0.5 m/s).
 | 4 | ground force / ``W₀`` (tire load cell / force plate) | N | 0 | 10 |
 | 5 | orifice area acting now, scaled like the action | m² | -1 | 1 |
 | 6 | airframe load factor ``1 − z̈₁/g`` (accelerometer on the sprung mass) | - | -5 | 10 |
-| 7 | peak ground force so far / ``W₀`` (makes the reward Markov) | N | 0 | 10 |
+| 7 | peak ground force so far / ``W₀`` (makes the reward Markov at the nominal weight) | N | 0 | 10 |
 
 ## Rewards
 
@@ -90,8 +91,10 @@ with ``np_random`` at every reset.
   static value ``(1 − λ)·W`` and ``|stroke rate| ≤ SETTLING_BAND·v₀`` for
   :data:`SETTLE_HOLD` (0.1 s) in a row (``SETTLING_BAND`` is
   :data:`gear_env.metrics.SETTLING_BAND`, 5 %).
-* Truncation: only by the registered ``max_episode_steps`` (1500 steps =
-  ``config.duration`` at 1 ms) through Gymnasium's ``TimeLimit``;
+* Truncation: only by the registered ``max_episode_steps`` (1500 steps, the
+  default preset's ``duration`` at 1 ms) through Gymnasium's ``TimeLimit``; a
+  ``config`` of another duration wants ``gym.make(..., max_episode_steps=n)``
+  with its own ``n = duration / time_step``;
   :class:`DropTestEnv` itself never truncates, :class:`DropTestVectorEnv`
   truncates itself at its ``max_episode_steps``.
 * A non-finite state raises ``FloatingPointError`` naming the state; no NaN
@@ -153,11 +156,17 @@ noise and a per-episode bias in its scaled units, drawn from ``np_random``
 (the same seed gives the same episode); reward, ``info`` and metrics use the
 true signals.
 
-| Num | Observation (after v0's 0–7) | Min | Max | noise σ | bias b |
-|-----|------------------------------|-----|-----|---------|--------|
-| 0–6 | as v0 | | | 0.001, 0.01, 0.0025, 0.005, 0.005, 0.01, 0.02 | 0.002, 0, 0.005, 0.01, 0.01, 0, 0.02 |
-| 7 | peak of the *measured* ground force so far / ``W₀`` | 0 | 10 | - | - |
-| 8 | wheel rim speed over forward speed ``ω·R/V_x`` | -0.5 | 1.5 | 0.005 | 0 |
+| Num | Observation | Unit before scaling | Min | Max | noise σ | bias b |
+|-----|-------------|---------------------|-----|-----|---------|--------|
+| 0 | stroke / ``s_max`` | m | -0.5 | 1.5 | 0.001 | 0.002 |
+| 1 | stroke rate / ``v₀`` | m/s | -3 | 3 | 0.01 | 0 |
+| 2 | gas pressure / ``P₀`` | Pa | 0 | 5 | 0.0025 | 0.005 |
+| 3 | strut force / ``W₀`` | N | -5 | 10 | 0.005 | 0.01 |
+| 4 | ground force / ``W₀`` | N | 0 | 10 | 0.005 | 0.01 |
+| 5 | orifice area acting now, scaled like the action | m² | -1 | 1 | 0.01 | 0 |
+| 6 | airframe load factor ``1 − z̈₁/g`` | - | -5 | 10 | 0.02 | 0.02 |
+| 7 | peak of the *measured* ground force so far / ``W₀`` | N | 0 | 10 | - | - |
+| 8 | wheel rim speed over forward speed ``ω·R/V_x`` | - | -0.5 | 1.5 | 0.005 | 0 |
 
 * Extra arguments: ``ambient_temperature_range`` (K), ``oil_deficit_fraction_range``
   (fraction of ``strut.extended_volume``), ``valve_time_constant_range`` (s),

@@ -54,7 +54,7 @@ the bounds.  The scales are fixed per environment (calibration to the nominal
 | 5 | ``F_ref(y)`` / ``F₀`` | N | -3 | 3 |
 | 6–8 | preview ``F_ref(y + f·y_up)`` / ``F₀``, ``f`` = 0.02, 0.05, 0.1 (:data:`PREVIEW`) | N | -3 | 3 |
 | 9 | time / ``nominal_time`` (makes the time bonus Markov) | s | 0 | 2 |
-| 10 | peak ``|F|`` so far / ``F₀`` (makes the peak penalty Markov) | N | 0 | 3 |
+| 10 | peak ``|F|`` so far / ``F₀`` (the peak penalty Markov at the nominal loads) | N | 0 | 3 |
 
 ## Rewards
 
@@ -88,8 +88,10 @@ with ``np_random`` at every reset; the path ``F_ref`` is the episode's.
 
 * Termination: the leg reaches the up-lock, ``θ ≥ θ_up`` (the physical end of
   the task; the lock engages).
-* Truncation: only by the registered ``max_episode_steps`` (1200 steps =
-  ``config.duration`` at 10 ms) through Gymnasium's ``TimeLimit``;
+* Truncation: only by the registered ``max_episode_steps`` (1200 steps, the
+  default preset's ``duration`` at 10 ms) through Gymnasium's ``TimeLimit``; a
+  ``config`` of another duration wants ``gym.make(..., max_episode_steps=n)``
+  with its own ``n``;
   :class:`RetractionEnv` itself never truncates, :class:`RetractionVectorEnv`
   truncates itself at its ``max_episode_steps``.
 * A non-finite state raises ``FloatingPointError`` naming the state; no NaN
@@ -772,7 +774,10 @@ class RetractionInServiceEnv(RetractionEnv):
     v0's terms with two changes, and a third term:
 
     * tracking: v0's, while the hook is open (the path ends at the hook);
-    * peak actuator load: v0's;
+    * peak actuator load: v0's, over the whole episode: it (and observation 10) also counts the actuator pushing
+      on the closed hook until the episode ends, about 0.3 s after capture (at full input it stalls there at
+      supply pressure, about 20 kN), where ``info["metrics"]["peak_actuator_force"]`` stops at the capture as
+      v0's does: a controller that keeps driving into the latched hook is charged for it;
     * lock load, ``−lock_penalty·(max(Z_k, τ_lim) − max(Z_{k−1}, τ_lim))/τ_lim`` with ``Z_k`` the peak lock
       torque at step ``k``: over an episode ``−lock_penalty·(peak − τ_lim)⁺/τ_lim`` (``lock_penalty`` 5, so an
       arrival at 1.2 ``τ_lim`` costs as much as the up-lock bonus);
