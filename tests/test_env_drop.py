@@ -188,6 +188,24 @@ def test_non_finite_state_raises():
         env.step(np.array([0.0]))
 
 
+@pytest.mark.parametrize(
+    "config",
+    [
+        replace(BASE, max_substep=1e-300),  # the count overflowed: the state stayed put while time ran
+        replace(BASE, strut=replace(BASE.strut, stop_stiffness=1e300)),  # a stiffness rate beyond any count
+    ],
+    ids=["tiny-substep", "stiff-stop"],
+)
+def test_a_step_beyond_the_sub_step_cap_raises(config):
+    env = DropTestEnv(config)
+    env.reset(seed=0)
+    with pytest.raises(FloatingPointError, match="sub-steps"):
+        for _ in range(400):  # the stop engages within the free fall and the first compression
+            env.step(np.array([0.0]))
+    with pytest.raises(FloatingPointError, match="sub-steps"):
+        simulate.drop_test(config, t_end=0.4)
+
+
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
 def test_vector_env_equals_single_envs_across_autoreset(mode):
     n, max_steps, steps = 4, 40, 130  # three episodes each
@@ -301,3 +319,48 @@ def test_random_configs_and_actions_stay_finite_and_in_space(
 
 def test_rgb_array_frames():
     check_frames(DropTestEnv, DropTestVectorEnv, -1.0, 80, (400, 300, 3))
+
+
+def test_a_rejected_reset_leaves_every_generator_as_it_was():
+    # The base classes are every environment's: one id shows it.
+    env, twin = DropTestEnv(**RANDOM), DropTestEnv(**RANDOM)
+    for e in (env, twin):
+        e.reset(seed=0)
+    for seed, options in ((None, {"nope": 1}), (7, {"sink_rate": math.nan}), (None, "sink_rate"), (None, [(1, 2)])):
+        with pytest.raises(ValueError, match="option"):
+            env.reset(seed=seed, options=options)
+    np.testing.assert_array_equal(env.reset()[0], twin.reset()[0])
+    vector, vector_twin = DropTestVectorEnv(2, **RANDOM), DropTestVectorEnv(2, **RANDOM)
+    for v in (vector, vector_twin):
+        v.reset(seed=5)
+    bad_resets = (
+        {"seed": [5, "x"]},
+        {"seed": 1.5},
+        {"seed": True},
+        {"seed": 9, "options": {"reset_mask": np.array([1, 0])}},
+        {"seed": 9, "options": {"nope": 1}},
+        {"options": "x"},
+    )
+    for bad in bad_resets:
+        with pytest.raises(ValueError, match="seed|option"):
+            vector.reset(**bad)
+    np.testing.assert_array_equal(vector.reset()[0], vector_twin.reset()[0])
+    assert vector.np_random_seed == 5
+
+
+@pytest.mark.parametrize("action", ["0.5", True, None, 1 + 2j, [True]])
+def test_an_action_that_is_not_real_numbers_raises(action):
+    env = DropTestEnv()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action must be real numbers"):
+        env.step(action)
+    vector = DropTestVectorEnv(2)
+    vector.reset(seed=0)
+    with pytest.raises(ValueError, match="actions must be real numbers"):
+        vector.step([action, action])
+
+
+@pytest.mark.parametrize("steps", [1.5, "2", True, math.nan, 0])
+def test_vector_max_episode_steps_must_be_a_positive_integer(steps):
+    with pytest.raises(ValueError, match="max_episode_steps must be a positive integer"):
+        DropTestVectorEnv(2, max_episode_steps=steps)

@@ -17,7 +17,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from gear_env.envs.checks import as_mode
+from gear_env.envs.checks import as_mode, check_count, check_options
 from gear_env.envs.core import Simulator
 from gear_env.envs.rendering import Viewer
 
@@ -38,6 +38,28 @@ def _one_float(action) -> float | None:
     if type(action) is np.ndarray and action.size == 1 and action.dtype.char in "efd":
         return action.item()
     return None
+
+
+def _snapshot(generator) -> tuple:
+    """What :func:`_restore` needs to put ``generator`` (or ``None``) back as it is now."""
+    return generator, None if generator is None else generator.bit_generator.state
+
+
+def _restore(snapshot) -> np.random.Generator | None:
+    """The generator of a :func:`_snapshot`, in the state it had then."""
+    generator, state = snapshot
+    if generator is not None:
+        generator.bit_generator.state = state
+    return generator
+
+
+def _real_array(actions, name: str) -> np.ndarray:
+    """``actions`` as a float64 array; ``ValueError`` naming ``name`` for what is not real numbers (strings,
+    bools, complex, None)."""
+    given = np.asarray(actions)
+    if given.dtype.kind not in "iuf":
+        raise ValueError(f"{name} must be real numbers, got {actions!r} (dtype {given.dtype})")
+    return given.astype(np.float64, copy=False)
 
 
 def _read_only_masks(keys: int, members: int) -> tuple:
@@ -71,8 +93,14 @@ class GearEnv(gym.Env):
         self.core.reset_members(self.core.all_members, [self.core.nominal])
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        super().reset(seed=seed)
-        episode = self.core.scenario(self.np_random, options)
+        # A rejected reset (a bad seed or option) leaves the generator as it was: no draw, no reseeding.
+        before, seeded = _snapshot(self._np_random), self._np_random_seed
+        try:
+            super().reset(seed=seed)
+            episode = self.core.scenario(self.np_random, options)
+        except Exception:
+            self._np_random, self._np_random_seed = _restore(before), seeded
+            raise
         self.core.reset_members(self.core.all_members, [episode])
         if self.render_mode == "human":
             self.render()
@@ -81,7 +109,7 @@ class GearEnv(gym.Env):
     def step(self, action):
         value = _one_float(action)
         if value is None:
-            action = np.asarray(action, dtype=np.float64)
+            action = _real_array(action, "action")
             if action.size != 1:
                 raise ValueError(f"action must have shape (1,), got shape {action.shape}")
             value = action.item()
@@ -155,9 +183,7 @@ class GearVectorEnv(gym.vector.VectorEnv):
         self.render_mode = render_mode
         config = self.Simulator.DEFAULT_CONFIG if config is None else config
         duration_steps = self.Simulator.duration_steps_for(config)
-        steps = duration_steps if max_episode_steps is None else int(max_episode_steps)
-        if steps < 1:
-            raise ValueError(f"max_episode_steps must be positive, got {max_episode_steps!r}")
+        steps = duration_steps if max_episode_steps is None else check_count("max_episode_steps", max_episode_steps)
         # A 0-d array: comparing the step counts with it is a third of the cost of comparing with a Python int.
         self._max_steps = np.array(steps, dtype=np.int64)
         self.core = self.Simulator(
@@ -189,23 +215,30 @@ class GearVectorEnv(gym.vector.VectorEnv):
         # Unpickled or deep-copied, the shared masks come back writable (NumPy keeps the flag on protocol 5 only).
         self._all_present = _read_only_masks(len(self._all_present), self.num_envs)
 
+    def _member_seeds(self, seed) -> list:
+        """Each member's seed: ``None``; an int ``s`` gives member ``i`` ``s + i``; or one int (or ``None``) each."""
+        n = self.num_envs
+        if seed is None:
+            return [None] * n
+        if isinstance(seed, numbers.Integral) and not isinstance(seed, bool):
+            return [int(seed) + i for i in range(n)]
+        seeds = list(seed) if isinstance(seed, (list, tuple, np.ndarray)) else None
+        if (
+            seeds is None
+            or len(seeds) != n
+            or any(s is not None and (isinstance(s, bool) or not isinstance(s, numbers.Integral)) for s in seeds)
+        ):
+            raise ValueError(f"seed must be None, an int or a list of {n} ints (or None), got {seed!r}")
+        return [None if s is None else int(s) for s in seeds]
+
     def _seed(self, i, seed):
         if seed is not None or self._rngs[i] is None:
             self._rngs[i], _ = seeding.np_random(seed)
 
     def reset(self, *, seed=None, options=None):
         n = self.num_envs
-        if seed is None:
-            seeds = [None] * n
-        elif isinstance(seed, numbers.Integral):
-            seeds = [int(seed) + i for i in range(n)]
-            # The vector env's own np_random, as Gymnasium's vector envs seed it (the members draw from their own).
-            super().reset(seed=int(seed))
-        else:
-            seeds = list(seed)
-            if len(seeds) != n:
-                raise ValueError(f"seed must be None, an int or {n} seeds, got {len(seeds)}")
-        options = dict(options or {})
+        seeds = self._member_seeds(seed)
+        options = check_options(options)
         mask = options.pop("reset_mask", None)
         if mask is None:
             mask = np.ones(n, dtype=np.bool_)
@@ -214,9 +247,21 @@ class GearVectorEnv(gym.vector.VectorEnv):
             if mask.shape != (n,) or mask.dtype != np.bool_ or not mask.any():
                 raise ValueError(f"options['reset_mask'] must be a bool array of shape ({n},) with a True entry")
         index = np.flatnonzero(mask)
-        for i in index:
-            self._seed(i, seeds[i])
-        episodes = [self.core.scenario(self._rngs[i], options) for i in index]
+        # A rejected reset (an option no scenario takes) leaves every generator as it was.
+        members = [_snapshot(self._rngs[i]) for i in index]
+        own, seeded = _snapshot(self._np_random), self._np_random_seed
+        try:
+            if isinstance(seed, numbers.Integral):
+                # The vector env's own np_random, as Gymnasium's vector envs seed it (the members draw from theirs).
+                super().reset(seed=int(seed))
+            for i in index:
+                self._seed(i, seeds[i])
+            episodes = [self.core.scenario(self._rngs[i], options) for i in index]
+        except Exception:
+            for i, snapshot in zip(index, members, strict=True):
+                self._rngs[i] = _restore(snapshot)
+            self._np_random, self._np_random_seed = _restore(own), seeded
+            raise
         self.core.reset_members(mask, episodes)
         self._autoreset[mask] = False
         return self.core.obs.copy(), self._sensed_info(mask)
@@ -227,7 +272,7 @@ class GearVectorEnv(gym.vector.VectorEnv):
         # command bit for bit, without the conversion to a float64 array and the array work of a batch).
         one = _one_float(actions) if self.num_envs == 1 else None
         if one is None:
-            actions = np.asarray(actions, dtype=np.float64)
+            actions = _real_array(actions, "actions")
             if actions.size != self.num_envs:
                 raise ValueError(f"actions must have shape ({self.num_envs}, 1), got {actions.shape}")
         mode = self.autoreset_mode

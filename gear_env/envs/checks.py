@@ -2,6 +2,7 @@
 
 import math
 import numbers
+from collections.abc import Mapping
 
 from gymnasium.vector import AutoresetMode
 
@@ -32,6 +33,22 @@ def check_number(name, value):
     """A finite real number (not a bool), as a float; ``ValueError`` naming ``name``."""
     finite(name, value)
     return float(value)
+
+
+def check_options(options) -> dict:
+    """``reset``'s ``options``: ``None`` or a mapping, as a new dict; ``ValueError`` otherwise."""
+    if options is None:
+        return {}
+    if not isinstance(options, Mapping):
+        raise ValueError(f"options must be None or a dict of scenario knobs, got {options!r}")
+    return dict(options)
+
+
+def check_count(name, value) -> int:
+    """A positive integer (not a bool), as an int; ``ValueError`` naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
+        raise ValueError(f"{name} must be a positive integer, got {value!r}")
+    return int(value)
 
 
 def as_mode(mode) -> AutoresetMode:

@@ -22,7 +22,7 @@ from itertools import product
 import numpy as np
 
 from gear_env._jit import kernel, threaded_kernel
-from gear_env.envs.checks import check_number, check_range
+from gear_env.envs.checks import check_number, check_options, check_range
 from gear_env.physics import integrate
 
 
@@ -179,9 +179,10 @@ class Simulator:
     def scenario(self, rng: np.random.Generator, options: dict | None = None):
         """Draw one member's episode: every randomized knob from ``rng`` (always all, in :attr:`KNOBS`
         order, so pinning one does not shift the others' draws), then the pins of ``options``."""
+        options = check_options(options)
         draws = {knob: float(rng.uniform(*bounds)) for knob, bounds in self.ranges.items() if bounds is not None}
         episode = self._build(draws) if draws else self.nominal
-        for key, value in (options or {}).items():
+        for key, value in options.items():
             if key not in self.KNOBS:
                 raise ValueError(f"unknown reset option {key!r}; known: {', '.join(self.KNOBS)}")
             value = check_number(f"reset option {key!r}", value)
@@ -242,7 +243,8 @@ class Simulator:
             named = ", ".join(f"{k}={v!r}" for k, v in zip(self.STATE, self.state[bad].tolist(), strict=True))
             raise FloatingPointError(
                 f"{self.NAME} member {bad}: the integration produced a non-finite state ({named}) "
-                f"at t={(self.steps[bad] + (not fresh)) * self.dt:.6g} s; reset the environment"
+                f"at t={(self.steps[bad] + (not fresh)) * self.dt:.6g} s (the plant diverged, or a step needed more "
+                f"than {integrate.MAX_SUBSTEPS} RK4 sub-steps); reset the environment"
             )
 
     def metrics(self, i: int) -> dict:

@@ -34,6 +34,12 @@ GAS_STROKE = 4
 # limit, and where RK4 still damps that mode accurately.
 STABLE_RATE_STEP = 1.0
 
+#: The most RK4 sub-steps a member takes in one step.  A step that needs more (a plant made absurdly stiff, a
+#: ``max_substep`` near zero, a non-finite stiffness) sets the member's state to NaN, which every caller reports
+#: as a non-finite state, instead of running for minutes or overflowing the count and not moving at all.  The
+#: models take 2 to 22.
+MAX_SUBSTEPS = 100_000
+
 #: Batches at least this large are integrated on all cores.
 THREADED_MIN_BATCH = 256
 #: Work units a threaded step splits a batch into.
@@ -61,10 +67,14 @@ def _rk4_substeps(derivatives, y, p, u, h, n, k1, k2, k3, k4, tmp):
 
 @inline_kernel
 def _substeps_for_rate(rate, dt, max_substep):
-    """The sub-step rule: ``max(1, ceil(dt / max_substep), ceil(dt·rate / STABLE_RATE_STEP))``."""
+    """The sub-step rule: ``max(1, ceil(dt / max_substep), ceil(dt·rate / STABLE_RATE_STEP))``; 0 where that is
+    above :data:`MAX_SUBSTEPS` or not a number."""
     by_accuracy = np.ceil(dt / max_substep)
     by_stability = np.ceil(dt * rate / STABLE_RATE_STEP)
-    return int(max(1.0, by_accuracy, by_stability))
+    count = max(1.0, by_accuracy, by_stability)
+    if not count <= MAX_SUBSTEPS:  # NaN too
+        return 0
+    return int(count)
 
 
 @inline_kernel
@@ -85,6 +95,9 @@ def _advance_model(derivatives, stiffness_rate, state, params, command, dt, max_
                 continue
             y, p, u = state[i], params[i], command[i]
             n = _substeps_for_rate(stiffness_rate(y, p, u), dt, max_substep)
+            if n == 0:
+                y[:] = np.nan
+                continue
             _rk4_substeps(derivatives, y, p, u, dt / n, n, k1, k2, k3, k4, tmp)
             most[chunk] = max(most[chunk], n)
     return most.max()

@@ -5,6 +5,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gear_env.physics import integrate
+
 
 @dataclass(frozen=True)
 class Trajectory:
@@ -35,4 +37,7 @@ class Trajectory:
 def check_finite(states: np.ndarray, where: str, what: str = "non-finite states") -> None:
     """Raise ``FloatingPointError`` (``"<where>: the integration produced <what>"``) if a state is not finite."""
     if not np.all(np.isfinite(states)):
-        raise FloatingPointError(f"{where}: the integration produced {what}")
+        raise FloatingPointError(
+            f"{where}: the integration produced {what} (the plant diverged, or a step needed more than "
+            f"{integrate.MAX_SUBSTEPS} RK4 sub-steps)"
+        )
