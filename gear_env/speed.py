@@ -70,6 +70,7 @@ import gymnasium as gym
 import numpy as np
 
 from gear_env import presets, simulate
+from gear_env._argparse import non_negative_int, positive_int, positive_ints
 from gear_env.envs import register_envs
 from gear_env.physics import drop as dp
 from gear_env.physics import integrate
@@ -469,10 +470,6 @@ def write_markdown(results: dict, path, command: str, **kwargs) -> Path:
     return path
 
 
-def _sizes(text: str) -> tuple:
-    return tuple(int(size) for size in text.split(","))
-
-
 def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
@@ -480,17 +477,24 @@ def main(argv=None) -> dict:
         default="speed.json",
         help="a directory to write speed.json and speed.md into, or a .json file to write alone (default: speed.json)",
     )
-    parser.add_argument("--batch", type=int, default=4096, help="drops in the batch (default: 4096)")
+    parser.add_argument("--batch", type=positive_int, default=4096, help="drops in the batch (default: 4096)")
     parser.add_argument("--no-envs", action="store_true", help="skip the environment measurements")
-    parser.add_argument("--steps", type=int, default=1000, help="single-environment steps timed (default: 1000)")
     parser.add_argument(
-        "--vector-sizes", type=_sizes, default=(1, 64, 1024, 4096), help="vector batch sizes (default: 1,64,1024,4096)"
+        "--steps", type=positive_int, default=1000, help="single-environment steps timed (default: 1000)"
     )
-    parser.add_argument("--vector-steps", type=int, default=100, help="vector steps timed (default: 100)")
-    parser.add_argument("--repeats", type=int, default=9, help="repeats of each environment timing (default: 9)")
+    parser.add_argument(
+        "--vector-sizes",
+        type=positive_ints,
+        default=(1, 64, 1024, 4096),
+        help="vector batch sizes (default: 1,64,1024,4096)",
+    )
+    parser.add_argument("--vector-steps", type=positive_int, default=100, help="vector steps timed (default: 100)")
+    parser.add_argument(
+        "--repeats", type=positive_int, default=9, help="repeats of each environment timing (default: 9)"
+    )
     parser.add_argument(
         "--autoreset-size",
-        type=int,
+        type=non_negative_int,
         default=4096,
         help="vector size of the whole-episode autoreset timing, 0 to skip it (default: 4096)",
     )

@@ -132,6 +132,20 @@ def test_command_line_names_what_run_was_given():
     )
 
 
+@pytest.mark.parametrize(
+    "argv", [["--controllers", "nope"], ["--controllers", "passive"], ["--env", "Retraction", "--controllers", "lqr,x"]]
+)
+def test_unknown_controllers_are_a_usage_error_before_anything_runs(argv, tmp_path, capsys):
+    # passive is a DropTest controller only: without --env every environment must have it.
+    from baselines.benchmark.cli import main
+
+    out = tmp_path / "out"
+    with pytest.raises(SystemExit) as stop:
+        main([*argv, "--out", str(out)])
+    assert stop.value.code == 2 and "no controller" in capsys.readouterr().err
+    assert not out.exists()
+
+
 def test_target_results_are_records():
     target = TargetResult("DropTest", "nominal", "metering_pin", "nominal: pin", False, "2.6 W")
     assert target.as_dict() == {"target": "nominal: pin", "holds": False, "detail": "2.6 W", "env": "DropTest",

@@ -3,6 +3,8 @@
 import json
 import sys
 
+import pytest
+
 from gear_env import speed
 from gear_env.registry import VERSIONS
 
@@ -120,3 +122,10 @@ def test_markdown_table_without_the_environments_has_no_ratio():
     )
     assert "| drop_test | `batch_env_steps_per_s` | 1,000,000 |  |" in text
     assert "| drop_test | `batch_size` | 8 |  |" in text
+
+
+@pytest.mark.parametrize("argv", [["--batch", "-1"], ["--steps", "0"], ["--vector-sizes", "1,0"], ["--repeats", "x"]])
+def test_bad_counts_are_usage_errors(argv, capsys):
+    with pytest.raises(SystemExit) as stop:
+        speed.main(argv)
+    assert stop.value.code == 2 and "argument" in capsys.readouterr().err

@@ -4,7 +4,7 @@ import argparse
 
 from baselines.benchmark import report
 from baselines.benchmark.runner import ENVS, run
-from baselines.controller import load_plugins
+from baselines.controller import controller_names, load_plugins
 from baselines.targets import format_target
 
 __all__ = ["main"]
@@ -24,6 +24,10 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     controllers = [c.strip() for c in args.controllers.split(",")] if args.controllers else None
     load_plugins()
+    for env in args.env or ENVS:  # before any output is made or any controller run
+        unknown = [c for c in controllers or () if c not in controller_names(env)]
+        if unknown:
+            parser.error(f"no controller {', '.join(unknown)} for {env}; known: {', '.join(controller_names(env))}")
     command = report.command_line(args.env, controllers, args.quick, args.out, not args.no_plots)
     result = run(args.env, controllers, args.quick, args.out, plots=not args.no_plots, command=command)
     rows = result["rows"]

@@ -23,6 +23,7 @@ from baselines.benchmark.drop_test import SUITES
 from baselines.optimum.data import DATA_FILE, SUBSET_SIZE
 from baselines.optimum.generate import DEFAULT_KNOTS, convergence, optimize_suite
 from baselines.optimum.report import write_reports
+from gear_env._argparse import positive_int
 
 QUICK_SIZE = 8
 #: The repository, for naming the data file in a report.
@@ -41,11 +42,13 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m baselines.optimum", description=__doc__.splitlines()[0])
     parser.add_argument("--suites", help="comma-separated suite names (default: every DropTest suite)")
     parser.add_argument("--out", type=Path, help=f"the data file (default {DATA_FILE})")
-    parser.add_argument("--knots", type=int, default=DEFAULT_KNOTS, help="knots of the schedule")
-    parser.add_argument("--workers", type=int, default=1, help="processes solving the drops (default 1)")
+    parser.add_argument("--knots", type=positive_int, default=DEFAULT_KNOTS, help="knots of the schedule")
+    parser.add_argument("--workers", type=positive_int, default=1, help="processes solving the drops (default 1)")
     parser.add_argument("--check", action="store_true", help="run the convergence check")
     parser.add_argument("--quick", action="store_true", help=f"{QUICK_SIZE} Monte-Carlo drops (a smoke run)")
-    parser.add_argument("--drops", type=int, help=f"Monte-Carlo drops (default {SUBSET_SIZE}, {QUICK_SIZE} --quick)")
+    parser.add_argument(
+        "--drops", type=positive_int, help=f"Monte-Carlo drops (default {SUBSET_SIZE}, {QUICK_SIZE} --quick)"
+    )
     parser.add_argument("--report", type=Path, help="write the data file's Markdown tables into this directory")
     args = parser.parse_args(argv)
     out = args.out or (Path("optima_quick.json") if args.quick else DATA_FILE)
