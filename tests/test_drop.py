@@ -1,5 +1,6 @@
 """The drop test and the lumped-mass test against MODEL.md, energy and a Radau solution."""
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -276,3 +277,23 @@ def test_single_friction_energy_error_converges_at_first_order():
     assert errors[0] / errors[1] == pytest.approx(5.0, rel=0.25)
     dual = replace(NOMINAL, strut=replace(strut, friction_model="dual"), drop=drop)
     assert np.max(np.abs(simulate.drop_test(dual, orifice=strut.orifice_area_min, t_end=0.8)["energy_residual"])) < 1e-3
+
+
+@pytest.mark.parametrize(
+    "call, field",
+    [
+        (lambda s: simulate.lumped_mass(s, 0.0, 3.0), "mass"),
+        (lambda s: simulate.lumped_mass(s, 4000.0, 3.0, orifice_area=-1e-4), "orifice_area"),
+        (lambda s: simulate.lumped_mass(s, 4000.0, 3.0, lift_ratio=5.0), "lift_ratio"),
+        (lambda s: simulate.lumped_mass(s, 4000.0, 3.0, time_step=0.0), "time_step"),
+        (lambda s: simulate.constant_velocity(s, math.inf), "stroke_rate"),
+        (lambda s: simulate.constant_velocity(s, 1.0, orifice_area=math.nan), "orifice_area"),
+        (lambda s: simulate.constant_velocity(s, 1.0, n_points=1), "n_points"),
+        (lambda s: simulate.static_stroke(s, 1e5, -1.0), "ambient_temperature"),
+        (lambda s: simulate.static_stroke(s, math.nan), "load"),
+    ],
+)
+def test_strut_conditions_name_a_bad_argument(call, field):
+    # Before: a ZeroDivisionError from inside a kernel, a NaN or complex result, or a silent run.
+    with pytest.raises(ValueError, match=field):
+        call(StrutParams())

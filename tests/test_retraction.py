@@ -329,6 +329,7 @@ def test_initial_state_rests_on_the_downlock():
         (lambda: RetractionConfig(actuator=ActuatorParams(model="simple")), "RetractionConfig.actuator.model"),
         (lambda: RetractionConfig(nominal_time=0.0), "RetractionConfig.nominal_time"),
         (lambda: RetractionConfig(reference_table=((0.0, 0.0), (1.0, 2.0))), "RetractionConfig.reference_table"),
+        (lambda: RetractionConfig(reference_table=((0.0, 1.0), (0.0, 0.0))), "reference_table needs a non-zero"),
         (lambda: RetractionConfig(geometry="F-15"), "RetractionConfig.geometry"),
     ],
 )

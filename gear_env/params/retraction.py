@@ -388,3 +388,8 @@ class RetractionConfig:
                     "RetractionConfig.reference_table must be finite with strictly increasing stroke, got "
                     f"{self.reference_table!r}"
                 )
+            if not np.any(force != 0.0):
+                # The path's peak |F| scales the observation and the peak limit.
+                raise ValueError(
+                    f"RetractionConfig.reference_table needs a non-zero force, got {self.reference_table!r}"
+                )

@@ -4,9 +4,12 @@ The third condition, the drop test, is :mod:`gear_env.simulate.drop`; its old
 path here (``gear_env.simulate.strut.drop_test``, ...) is a deprecated alias.
 """
 
+import numbers
+
 import numpy as np
 
 from gear_env._deprecated import moved
+from gear_env.params._checks import finite, non_negative, positive, within
 from gear_env.params.strut import StrutParams
 from gear_env.physics import drop as dp
 from gear_env.physics import integrate
@@ -16,6 +19,12 @@ from gear_env.simulate.trajectory import Trajectory, check_finite
 __getattr__ = moved(
     __name__, "gear_env.simulate.drop", ("drop_test", "drop_tests", "OrificeSchedule", "SCHEDULE_STATE")
 )
+
+
+def _check_orifice(orifice_area):
+    """``None`` (the strut's own) or a positive area (m²)."""
+    if orifice_area is not None:
+        positive("orifice_area", orifice_area)
 
 
 def constant_velocity(
@@ -36,8 +45,10 @@ def constant_velocity(
         and ``gas_pressure`` (Pa), and with the thermal gas ``gas_temperature`` (K);
         metrics ``peak_strut_force`` (N).
     """
-    if not stroke_rate > 0.0:
-        raise ValueError(f"stroke_rate must be positive, got {stroke_rate!r}")
+    positive("stroke_rate", stroke_rate)
+    _check_orifice(orifice_area)
+    if isinstance(n_points, bool) or not isinstance(n_points, numbers.Integral) or n_points < 2:
+        raise ValueError(f"n_points must be an integer of at least 2, got {n_points!r}")
     params = st.pack_strut(strut)
     area = strut.orifice_area if orifice_area is None else orifice_area
     stroke = np.linspace(0.0, strut.max_stroke, n_points)
@@ -93,6 +104,11 @@ def lumped_mass(
         ``peak_strut_force`` (N), ``final_stroke`` (m) and ``static_stroke`` (m), where
         the gas force alone carries the net weight.
     """
+    for name, value in (("mass", mass), ("duration", duration), ("time_step", time_step), ("max_substep", max_substep)):
+        positive(name, value)
+    non_negative("sink_rate", sink_rate)
+    within("lift_ratio", lift_ratio, 0.0, 1.0)
+    _check_orifice(orifice_area)
     params = dp.pack_lumped(strut, mass, lift_ratio)
     area = strut.orifice_area if orifice_area is None else orifice_area
     state = dp.lumped_initial_state(strut, sink_rate)[None]
@@ -140,6 +156,9 @@ def static_stroke(strut: StrutParams, load: float, ambient_temperature: float | 
     ``ambient_temperature`` None is the service temperature).  The thermal gas at rest is at the
     ambient temperature: isothermal, ``n = 1``.
     """
+    finite("load", load)
+    if ambient_temperature is not None:
+        positive("ambient_temperature", ambient_temperature)
     preload = strut.charged_preload(ambient_temperature)
     if load <= preload:
         return 0.0
