@@ -43,6 +43,7 @@ import ast
 import importlib
 import json
 import math
+import numbers
 import shlex
 import sys
 import time
@@ -334,12 +335,18 @@ class Validation:
         self.env_name = env_name(env_id)
         self.bench = _bench(self.env_name)
         self.env_kwargs = dict(env_kwargs or {})
+        if isinstance(size, bool) or not isinstance(size, numbers.Integral) or size < 1:
+            raise ValueError(f"size must be a positive integer, got {size!r}")
         self.size = int(size)
         self.seed_offset = int(seed_offset)
         if self.bench is not None:
+            known = [s.name for s in self.bench.suites]
+            if isinstance(suites, str):
+                suites = [suites]  # one name, not its letters
+            unknown = [] if suites is None else [name for name in suites if name not in known]
+            if unknown or (suites is not None and not suites):
+                raise ValueError(f"no validation suites {unknown or suites!r} for {self.env_name}; known: {known}")
             chosen = [s for s in self.bench.suites if suites is None or s.name in suites]
-            if not chosen:
-                raise ValueError(f"no validation suites {suites!r} in {[s.name for s in self.bench.suites]}")
             self.suites = [replace(s, seed=s.seed + self.seed_offset) for s in chosen]
         else:
             self.suites = None

@@ -331,6 +331,13 @@ def test_validation_ranks_by_the_targets_met_before_the_return():
     assert by_return.rank(worse_return) < by_return.rank(passive)
     with pytest.raises(ValueError, match="select"):
         agent_train.Validation(DROP, select="best")
+    # A misspelt suite is an error, not a smaller validation set; a name is not matched by its letters.
+    for suites in (["nominal", "nope"], "nomin", []):
+        with pytest.raises(ValueError, match="no validation suites"):
+            agent_train.Validation(DROP, suites=suites)
+    assert [s.name for s in agent_train.Validation(DROP, suites="nominal").suites] == ["nominal"]
+    with pytest.raises(ValueError, match="size must be a positive integer"):
+        agent_train.Validation(DROP, size=-3)
 
 
 def test_evaluate_ranks_agents_with_the_baselines(ppo_run, tmp_path, capsys):

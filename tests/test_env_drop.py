@@ -130,6 +130,9 @@ def test_invalid_constructor_ranges():
         DropTestEnv(extended_pressure_scale_range=(1.0, 3.0))  # preload passes the static load
     with pytest.raises(ValueError, match="lift_ratio_range"):
         DropTestEnv(lift_ratio_range=(0.0, math.nan))
+    for not_numbers in ((False, True), ("2", "3"), "23"):  # float() would have taken them
+        with pytest.raises(ValueError, match="sink_rate_range must be None or a"):
+            DropTestEnv(sink_rate_range=not_numbers)
 
 
 @pytest.mark.parametrize(

@@ -14,7 +14,10 @@ def check_range(name, value):
     if value is None:
         return None
     try:
-        low, high = (float(v) for v in value)
+        pair = list(value)
+        if any(isinstance(v, bool) or not isinstance(v, numbers.Real) for v in pair):
+            raise TypeError("not numbers")  # a string of digits or a bool is not a bound
+        low, high = (float(v) for v in pair)
     except (TypeError, ValueError) as error:
         raise ValueError(f"{name} must be None or a (low, high) pair of numbers, got {value!r}") from error
     if not (math.isfinite(low) and math.isfinite(high)) or low > high:
