@@ -43,7 +43,6 @@ import ast
 import importlib
 import json
 import math
-import numbers
 import shlex
 import sys
 import time
@@ -55,6 +54,7 @@ from pathlib import Path
 import numpy as np
 
 from agents.policy import ALGOS, AgentPolicy, algo_class, env_id_of, env_name, jsonable
+from gear_env.envs.checks import check_count
 
 HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
 #: Validation seeds are the benchmark suite's seed plus this: a fixed set, disjoint from the test set where the suite
@@ -335,9 +335,7 @@ class Validation:
         self.env_name = env_name(env_id)
         self.bench = _bench(self.env_name)
         self.env_kwargs = dict(env_kwargs or {})
-        if isinstance(size, bool) or not isinstance(size, numbers.Integral) or size < 1:
-            raise ValueError(f"size must be a positive integer, got {size!r}")
-        self.size = int(size)
+        self.size = check_count("size", size)
         self.seed_offset = int(seed_offset)
         if self.bench is not None:
             known = [s.name for s in self.bench.suites]

@@ -14,6 +14,8 @@ import math
 import numpy as np
 from scipy import stats
 
+from gear_env.envs.checks import check_count
+
 __all__ = ["DEFAULT_RESAMPLES", "iqm", "iqm_interval"]
 
 #: Bootstrap resamples of :func:`iqm_interval` (rliable's examples use 2,000 for the IQM's interval).
@@ -70,8 +72,7 @@ def iqm_interval(
         raise ValueError(f"scores must be a non-empty finite (num_runs, num_tasks) array, got shape {array.shape}")
     if isinstance(confidence, bool) or not 0.0 < confidence < 1.0:
         raise ValueError(f"confidence must lie in (0, 1), got {confidence!r}")
-    if isinstance(n_resamples, bool) or not isinstance(n_resamples, (int, np.integer)) or n_resamples < 1:
-        raise ValueError(f"n_resamples must be a positive integer, got {n_resamples!r}")
+    check_count("n_resamples", n_resamples)
     center = iqm(array)
     if array.shape[0] == 1:
         return center, math.nan, math.nan

@@ -6,7 +6,7 @@ from collections.abc import Mapping
 
 from gymnasium.vector import AutoresetMode
 
-from gear_env.params._checks import finite
+from gear_env.params._checks import count, finite
 
 
 def check_range(name, value):
@@ -47,11 +47,9 @@ def check_options(options) -> dict:
     return dict(options)
 
 
-def check_count(name, value) -> int:
-    """A positive integer (not a bool), as an int; ``ValueError`` naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
-        raise ValueError(f"{name} must be a positive integer, got {value!r}")
-    return int(value)
+def check_count(name, value, least=1):
+    """An integer (not a bool) of at least ``least``, as an int; ``ValueError`` naming ``name``."""
+    return count(name, value, least)
 
 
 def as_mode(mode) -> AutoresetMode:

@@ -16,13 +16,12 @@ and recording, scenario draws, and the kernels' :func:`compile_update` and
 """
 
 import math
-import numbers
 from itertools import product
 
 import numpy as np
 
 from gear_env._jit import kernel, threaded_kernel
-from gear_env.envs.checks import check_number, check_options, check_range
+from gear_env.envs.checks import check_count, check_number, check_options, check_range
 from gear_env.physics import integrate
 
 
@@ -89,8 +88,7 @@ class Simulator:
 
     def _setup(self, num_members, config, nominal, given_ranges, record, capacity, dt, max_substep):
         """The common arrays and the validated scenario ranges; the subclass calls it from ``__init__``."""
-        if isinstance(num_members, bool) or not isinstance(num_members, numbers.Integral) or num_members < 1:
-            raise ValueError(f"num_members must be a positive integer, got {num_members!r}")
+        check_count("num_members", num_members)
         self.config = config
         self.nominal = nominal
         self.ranges = {knob: check_range(self.KNOB_RANGES[knob], given_ranges[knob]) for knob in self.KNOBS}

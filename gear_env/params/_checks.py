@@ -25,6 +25,14 @@ def non_negative(name, value):
         raise ValueError(f"{name} must be non-negative, got {value!r}")
 
 
+def count(name, value, least=1):
+    """An integer (not a bool) of at least ``least``, as an int."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < least:
+        kind = "a positive integer" if least == 1 else f"an integer of at least {least}"
+        raise ValueError(f"{name} must be {kind}, got {value!r}")
+    return int(value)
+
+
 def within(name, value, low, high):
     finite(name, value)
     if not low <= value <= high:

@@ -4,12 +4,10 @@ The third condition, the drop test, is :mod:`gear_env.simulate.drop`; its old
 path here (``gear_env.simulate.strut.drop_test``, ...) is a deprecated alias.
 """
 
-import numbers
-
 import numpy as np
 
 from gear_env._deprecated import moved
-from gear_env.params._checks import finite, non_negative, positive, within
+from gear_env.params._checks import count, finite, non_negative, positive, within
 from gear_env.params.strut import StrutParams
 from gear_env.physics import drop as dp
 from gear_env.physics import integrate
@@ -47,8 +45,7 @@ def constant_velocity(
     """
     positive("stroke_rate", stroke_rate)
     _check_orifice(orifice_area)
-    if isinstance(n_points, bool) or not isinstance(n_points, numbers.Integral) or n_points < 2:
-        raise ValueError(f"n_points must be an integer of at least 2, got {n_points!r}")
+    count("n_points", n_points, least=2)
     params = st.pack_strut(strut)
     area = strut.orifice_area if orifice_area is None else orifice_area
     stroke = np.linspace(0.0, strut.max_stroke, n_points)
