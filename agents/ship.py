@@ -41,16 +41,18 @@ FIGURES = {
 }
 
 
-def check(source, suites=None, quick=False, out="results/ship", progress=False) -> dict:
+def check(source, suites=None, quick=False, out="results/ship", progress=False, policy=None) -> dict:
     """``{"policy", "rows", "figures", "targets", "ok", "name"}``: a policy on the benchmark, its targets checked.
 
     ``"targets"`` are :class:`baselines.targets.TargetResult` records; Retraction's are filtered to those whose
-    ``suite`` is in ``suites`` (default ``nominal``); DropTest's all count.
+    ``suite`` is in ``suites`` (default ``nominal``; :func:`check_suites`); DropTest's all count.  ``policy``:
+    ``source`` already loaded.
     """
     from baselines import benchmark
 
-    policy = agents.load(source)
+    policy = agents.load(source) if policy is None else policy
     env = policy.env_name
+    check_suites(env, suites)
     (name,) = agents.register_agents([(f"ship-{policy.algo}", policy)])
     report = benchmark.run([env], COMPARE.get(env, []) + [name], quick=quick, out=out, plots=False, progress=progress)
     rows = report["rows"]
@@ -62,6 +64,21 @@ def check(source, suites=None, quick=False, out="results/ship", progress=False) 
     figures = {r["suite"]: {k: r[k] for k in keys if k in r} for r in rows if r["controller"] == name}
     ok = bool(targets) and all(t.holds for t in targets)
     return {"policy": policy, "rows": rows, "figures": figures, "targets": targets, "ok": ok, "name": name}
+
+
+def check_suites(env: str, suites) -> None:
+    """Refuse ``suites`` (``--suites``) that do not select Retraction targets: a name the benchmark does not run,
+    or any suite for DropTest, whose targets all count (an ignored option would pass the check unread)."""
+    if suites is None:
+        return
+    from baselines.benchmark import RETRACTION_SUITES
+
+    if env != "Retraction":
+        raise ValueError(f"--suites selects Retraction targets; {env}'s targets all count, got {','.join(suites)}")
+    known = [suite.name for suite in RETRACTION_SUITES]
+    unknown = [name for name in suites if name not in known]
+    if unknown or not suites:
+        raise ValueError(f"unknown Retraction suite(s) {unknown or suites}; known: {', '.join(known)}")
 
 
 def _copy_policy(source: Path, policy, dest: Path) -> dict:
@@ -171,6 +188,12 @@ def main(argv=None) -> int:
     import torch
 
     torch.set_num_threads(args.torch_threads)
+    policy = agents.load(args.source)
+    suites = args.suites.split(",") if args.suites is not None else None
+    try:
+        check_suites(policy.env_name, suites)
+    except ValueError as error:
+        parser.error(str(error))
     shipping, forced = None, False
     if args.seeds:
         from agents.evaluate import seed_runs
@@ -183,7 +206,7 @@ def main(argv=None) -> int:
                 print(f"not shipped: {error} (--force to ship anyway)")
                 return 1
             forced = True
-    result = check(args.source, args.suites.split(",") if args.suites else None)
+    result = check(args.source, suites, policy=policy)
     print(benchmark.format_table(result["rows"], markdown=False))
     for target in result["targets"]:
         print(format_target(target, env=False))

@@ -389,3 +389,22 @@ def test_rl_zoo3_trains_with_our_yaml(tmp_path):
     policy = agents.load(run)  # rl-zoo3's run folder loads as well
     assert policy.algo == "ppo" and policy.env_id == DROP and policy.obs_mean is not None
     assert policy.predict(_raw_observations())[0].shape == (4, 1)
+
+
+def test_ship_refuses_suites_it_would_not_read(capsys):
+    from agents import ship
+
+    ship.check_suites("Retraction", ["nominal", "in_service_monte_carlo"])
+    ship.check_suites("DropTest", None)
+    for env, suites, match in (
+        ("Retraction", ["nope"], "unknown Retraction suite"),
+        ("Retraction", [""], "unknown Retraction suite"),
+        ("DropTest", ["nominal"], "DropTest's targets all count"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            ship.check_suites(env, suites)
+    # On the command line a usage error before the benchmark runs (a dry run passed with no target checked).
+    with pytest.raises(SystemExit) as exit_info:
+        ship.main(["Retraction_td3", "--suites", "nope", "--dry-run"])
+    assert exit_info.value.code == 2
+    assert "unknown Retraction suite" in capsys.readouterr().err

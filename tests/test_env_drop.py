@@ -367,3 +367,11 @@ def test_an_action_that_is_not_real_numbers_raises(action):
 def test_vector_max_episode_steps_must_be_a_positive_integer(steps):
     with pytest.raises(ValueError, match="max_episode_steps must be a positive integer"):
         DropTestVectorEnv(2, max_episode_steps=steps)
+
+
+@pytest.mark.parametrize("flag", ["no", "False", 0, 1, None])
+def test_record_metrics_must_be_a_bool(flag):
+    # A string is truthy: "no" would have recorded, and 0 is not a documented False.
+    with pytest.raises(ValueError, match="record_metrics must be True or False"):
+        DropTestVectorEnv(2, record_metrics=flag)
+    assert DropTestVectorEnv(2, record_metrics=np.bool_(False)).core.trajectory.shape[0] == 0

@@ -161,6 +161,12 @@ def test_in_service_options_and_their_errors():
         DropTestInServiceEnv(sensor_noise_scale=-1.0)
     with pytest.raises(ValueError, match="oil_deficit_fraction_range"):
         DropTestInServiceEnv(oil_deficit_fraction_range=(0.0, 1.5))
+    # A delay of the whole episode (1,500 steps) is refused before its delay line is allocated.
+    with pytest.raises(ValueError, match=r"sensor_delay must be shorter than the episode \(1500 steps"):
+        DropTestInServiceEnv(sensor_delay=10**12)
+    with pytest.raises(ValueError, match="sensor_delay must be shorter"):
+        DropTestInServiceEnv(sensor_delay=1500)
+    assert DropTestInServiceEnv(sensor_delay=1499).core.sensors.delay == 1499
 
 
 def test_sensor_draws_come_from_the_seed():

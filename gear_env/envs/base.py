@@ -17,7 +17,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from gear_env.envs.checks import as_mode, check_count, check_options
+from gear_env.envs.checks import as_mode, check_count, check_flag, check_options
 from gear_env.envs.core import Simulator
 from gear_env.envs.rendering import Viewer
 
@@ -189,7 +189,7 @@ class GearVectorEnv(gym.vector.VectorEnv):
         self.core = self.Simulator(
             num_envs,
             config,
-            record=record_metrics,
+            record=check_flag("record_metrics", record_metrics),
             capacity=max(steps, duration_steps) + 1,
             **kwargs,
         )

@@ -4,6 +4,7 @@ import math
 import numbers
 from collections.abc import Mapping
 
+import numpy as np
 from gymnasium.vector import AutoresetMode
 
 from gear_env.params._checks import count, finite
@@ -45,6 +46,14 @@ def check_options(options) -> dict:
     if not isinstance(options, Mapping):
         raise ValueError(f"options must be None or a dict of scenario knobs, got {options!r}")
     return dict(options)
+
+
+def check_flag(name, value) -> bool:
+    """``True`` or ``False`` (a NumPy bool too), as a bool; ``ValueError`` naming ``name`` for anything else (a
+    string such as ``"no"`` is truthy, and would have switched the option on)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
 
 
 def check_count(name, value, least=1):

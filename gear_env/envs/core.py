@@ -21,7 +21,7 @@ from itertools import product
 import numpy as np
 
 from gear_env._jit import kernel, threaded_kernel
-from gear_env.envs.checks import check_count, check_number, check_options, check_range
+from gear_env.envs.checks import check_count, check_flag, check_number, check_options, check_range
 from gear_env.physics import integrate
 
 
@@ -107,7 +107,7 @@ class Simulator:
         self.reward = np.zeros(n)
         self.terminated = np.zeros(n, dtype=np.bool_)
         self.configs = [nominal] * n
-        self.record = record
+        self.record = check_flag("record", record)
         capacity = self.duration_steps + 1 if capacity is None else int(capacity)
         self.trajectory = np.zeros((capacity if record else 0, n, len(self.RECORD)))
         self.all_members = np.ones(n, dtype=np.bool_)

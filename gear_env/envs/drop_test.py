@@ -768,6 +768,14 @@ class DropTestInServiceSimulator(DropTestSimulator):
                 f"sensors must be a SensorModel of {len(IN_SERVICE_OBSERVATION)} channels, got {sensors!r}"
             )
         self.sensors = sensors.scaled(sensor_noise_scale, sensor_bias_scale, sensor_delay)
+        # A delay of the whole episode shows nothing but the first reading, and its delay line (N·(d + 1)
+        # rows) would be allocated for nothing: 10**12 steps was a MemoryError.
+        episode_steps = self.duration_steps_for(config)
+        if self.sensors.delay >= episode_steps:
+            raise ValueError(
+                f"sensor_delay must be shorter than the episode ({episode_steps} steps of {config.time_step} s), "
+                f"got {self.sensors.delay}"
+            )
         self._in_service_ranges = {
             "ambient_temperature": ambient_temperature_range,
             "oil_deficit": oil_deficit_fraction_range,

@@ -160,7 +160,7 @@ from gymnasium.vector import AutoresetMode
 from gear_env import presets
 from gear_env._jit import kernel
 from gear_env.envs.base import GearEnv, GearVectorEnv
-from gear_env.envs.checks import check_weight
+from gear_env.envs.checks import check_flag, check_weight
 from gear_env.envs.core import Simulator, compile_update, write_observation
 from gear_env.envs.rendering import Canvas, load_colour
 from gear_env.metrics import retraction_metrics
@@ -713,9 +713,7 @@ class RetractionInServiceSimulator(RetractionSimulator):
             limit = check_weight("lock_torque_limit", lock_torque_limit)
             if limit <= 0.0:
                 raise ValueError(f"lock_torque_limit must be positive, got {lock_torque_limit!r}")
-        if not isinstance(lock_observation, bool):
-            raise ValueError(f"lock_observation must be True or False, got {lock_observation!r}")
-        if not lock_observation:
+        if not check_flag("lock_observation", lock_observation):
             self.OBS_LOW, self.OBS_HIGH = OBS_LOW, OBS_HIGH
         super().__init__(num_members, config, **kwargs)
         self.lock_torque_limit = limit
