@@ -9,6 +9,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from gear_env.params._checks import finite
 from gear_env.params.drop import DropTestConfig
 from gear_env.params.retraction import RetractionConfig
 
@@ -55,7 +56,8 @@ def flat_force_bound(config: DropTestConfig, stroke_reserve: float = 0.0) -> flo
     a quadratic in ``F`` whose positive root is returned.  2.285 W at the seed drop, 2.341 W with
     a 5 % stroke reserve; 1.223 W and 1.706 W at the FAR 25 limit and reserve drops.
     """
-    if isinstance(stroke_reserve, bool) or not 0.0 <= stroke_reserve < 1.0:
+    finite("stroke_reserve", stroke_reserve)
+    if not 0.0 <= stroke_reserve < 1.0:
         raise ValueError(f"stroke_reserve must lie in [0, 1), got {stroke_reserve!r}")
     drop = config.drop
     k = config.tire.stiffness

@@ -58,7 +58,7 @@ def test_flat_force_bound_is_the_tight_bound_of_model_md(config, reserve, expect
 
 
 def test_flat_force_bound_rejects_a_reserve_outside_0_1():
-    for reserve in (-0.1, 1.0, True):
+    for reserve in (-0.1, 1.0, True, float("nan"), "0.05", None):
         with pytest.raises(ValueError, match="stroke_reserve"):
             metrics.flat_force_bound(NOMINAL, stroke_reserve=reserve)
 

@@ -53,9 +53,10 @@ def test_every_suite_and_drop_is_covered():
     assert data["command"].startswith("python -m baselines.optimum") and data["wall_s"] > 0.0
 
 
-def test_monte_carlo_subset_is_the_quick_suite():
-    # Member i draws with seed + i: the first 64 of the 1,000 drops are the quick benchmark's 64.
-    suite = suite_named("in_service_monte_carlo")
+@pytest.mark.parametrize("name", ["monte_carlo", "in_service_monte_carlo"])
+def test_monte_carlo_subset_is_the_quick_suite(name):
+    # Member i draws with seed + i: the first 64 of the suite's drops are the quick benchmark's 64.
+    suite = suite_named(name)
     assert drop_configs(suite, 100)[:SUBSET_SIZE] == drop_configs(suite, suite.quick_num_envs)
     assert suite.quick_num_envs == SUBSET_SIZE
 
@@ -113,7 +114,8 @@ def test_recorded_convergence_check():
         assert check["starts_difference"] < CONVERGENCE, check
         assert check["spacing_difference"] < CONVERGENCE, check
         assert not check["bottomed"]
-        # The check's production solve is the shipped optimum (a deterministic solve of the same drop).
+        # The check was made against the shipped solve, not left over from an older one (convergence() reads the
+        # production figure from the file it checks; the other two solves are the check's own).
         shipped = load()["suites"][check["suite"]]["drops"][check["drop"]]
         assert shipped["source"] == "schedule"
         assert check["optimum_W"] == pytest.approx(shipped["optimum_W"], rel=1e-9)
@@ -152,6 +154,11 @@ def test_bad_input_raises():
         normalized_scores("monte_carlo", [], [])
     with pytest.raises(ValueError, match=r"zero_peaks_W\[0\].*not above the optimum"):
         normalized_scores("nominal", [2.0], optima("nominal"))
+    # A non-finite peak is refused with its drop, not scored NaN or -inf for the statistics to trip on.
+    with pytest.raises(ValueError, match=r"peaks_W\[1\] = nan W of 'monte_carlo' is not finite"):
+        normalized_scores("monte_carlo", [2.0, np.nan], optima("monte_carlo") + 0.5)
+    with pytest.raises(ValueError, match=r"zero_peaks_W\[0\] = inf W"):
+        normalized_scores("nominal", [2.0], [np.inf])
     # fewer drops than the subset: the drops run are scored, the same as the first of the full subset
     zero = optima("monte_carlo") + 0.5
     full = normalized_scores("monte_carlo", np.full(64, 2.0), zero)
@@ -193,3 +200,36 @@ def test_monte_carlo_row_is_over_the_drops_some_controller_did_not_bottom():
     assert "every controller bottomed on 1 of `mc`" in results_table(data)
     with pytest.raises(ValueError, match="unfinished"):
         results_table({"suites": {"mc": {"drops": drops, "complete": False, "num_drops": 3}}})
+
+
+def test_a_drop_with_no_schedule_that_does_not_bottom_has_no_optimum(monkeypatch):
+    # Every controller bottomed and every SLSQP start ends bottomed: an error naming the drop (min() of nothing
+    # was a bare "empty sequence" that stopped the suite's run).
+    from baselines.optimum import generate
+    from baselines.optimum.histories import History
+    from baselines.optimum.solver import Solution
+    from gear_env import presets
+
+    config = presets.F15_DROP_TEST
+    commands = np.full(int(round(config.duration / config.time_step)), config.strut.orifice_area_max)
+    histories = [History("passive", commands, 3.0, True), History("lqr", commands, 2.9, True)]
+
+    def bottoming(problem, start, **options):
+        values = np.asarray(start) * np.ones(len(problem.times))
+        return Solution(
+            times=problem.times,
+            values=values,
+            peak_ground_force_W=2.5,
+            max_stroke=0.36,
+            bottomed=True,
+            iterations=3,
+            simulated=0,
+            success=True,
+            message="ok",
+            compression_end=0.1,
+            window=problem.window,
+        )
+
+    monkeypatch.setattr(generate, "solve", bottoming)
+    with pytest.raises(RuntimeError, match=r"no command schedule that does not bottom .* 3\.048 m/s"):
+        generate.optimize_drop(config, histories, num_knots=5)

@@ -21,6 +21,7 @@ from baselines import benchmark  # noqa: E402
 from baselines.benchmark import drop_test as bench  # noqa: E402
 from baselines.controller import AGENT_LOADERS, CONTROLLERS, make_controller, rollout  # noqa: E402
 from baselines.drop_test import Passive  # noqa: E402
+from baselines.optimum import scores_between  # noqa: E402
 from baselines.stats import iqm  # noqa: E402
 from baselines.targets import CONTEST_SUITE, contest_targets  # noqa: E402
 from gear_env import presets  # noqa: E402
@@ -94,9 +95,8 @@ def _stand_in_optimum(suites):
     module.optima = lambda suite_name: optima.get(suite_name)
 
     def normalized_scores(suite_name, peaks_W, zero_peaks_W):
-        optimum = optima[suite_name]
-        n = len(optimum)
-        return 100.0 * (zero_peaks_W[:n] - peaks_W[:n]) / (zero_peaks_W[:n] - optimum)
+        # The real scoring, its checks included, against the stand-in optima.
+        return scores_between(peaks_W, zero_peaks_W, optima[suite_name], suite_name)
 
     module.normalized_scores = normalized_scores
     return module, optima

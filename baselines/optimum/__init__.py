@@ -9,6 +9,6 @@ controller's own history (:mod:`baselines.optimum.generate`). The results ship i
 regenerates the file; see docs/benchmark/optimum.md.
 """
 
-from baselines.optimum.data import SUBSET_SIZE, normalized_scores, optima
+from baselines.optimum.data import SUBSET_SIZE, normalized_scores, optima, scores_between
 
-__all__ = ["SUBSET_SIZE", "normalized_scores", "optima"]
+__all__ = ["SUBSET_SIZE", "normalized_scores", "optima", "scores_between"]

@@ -60,6 +60,13 @@ def normalized_scores(suite_name: str, peaks_W, zero_peaks_W) -> np.ndarray:
     best = optima(suite_name)
     if best is None:
         raise ValueError(f"suite_name {suite_name!r} has no optima in {DATA_FILE.name}")
+    return scores_between(peaks_W, zero_peaks_W, best, suite_name)
+
+
+def scores_between(peaks_W, zero_peaks_W, optima_W, suite_name: str) -> np.ndarray:
+    """:func:`normalized_scores` against the given per-drop ``optima_W`` (the file's, or a test's stand-in), with
+    its checks; ``suite_name`` names the suite in the errors."""
+    best = np.asarray(optima_W, dtype=float)
     peaks, zero = (np.asarray(values, dtype=float) for values in (peaks_W, zero_peaks_W))
     for field, values in (("peaks_W", peaks), ("zero_peaks_W", zero)):
         if values.ndim != 1 or len(values) == 0:
@@ -67,10 +74,16 @@ def normalized_scores(suite_name: str, peaks_W, zero_peaks_W) -> np.ndarray:
     n = min(len(best), len(peaks))
     if len(zero) < n:
         raise ValueError(f"zero_peaks_W must hold the {n} scored drops of {suite_name!r}, got {len(zero)}")
+    # A NaN or infinite peak would score NaN or -inf and surface later, in the statistics, without its drop.
+    for field, values in (("peaks_W", peaks[:n]), ("zero_peaks_W", zero[:n])):
+        if not np.all(np.isfinite(values)):
+            drop = int(np.flatnonzero(~np.isfinite(values))[0])
+            raise ValueError(f"{field}[{drop}] = {float(values[drop])!r} W of {suite_name!r} is not finite")
     span = zero[:n] - best[:n]
     if not np.all(span > 0.0):
         drop = int(np.flatnonzero(~(span > 0.0))[0])
         raise ValueError(
-            f"zero_peaks_W[{drop}] = {zero[drop]!r} W is not above the optimum {best[drop]!r} W of {suite_name!r}"
+            f"zero_peaks_W[{drop}] = {float(zero[drop])!r} W is not above the optimum {float(best[drop])!r} W "
+            f"of {suite_name!r}"
         )
     return 100.0 * (zero[:n] - peaks[:n]) / span

@@ -86,6 +86,12 @@ def optimize_drop(config, histories, num_knots: int = DEFAULT_KNOTS) -> dict:
     candidates = [(h.peak_ground_force_W, f"replay:{h.controller}") for h in histories if not h.bottomed]
     if not solution.bottomed:
         candidates.append((solution.peak_ground_force_W, "schedule"))
+    if not candidates:
+        # The optimum is over schedules that do not bottom: none found is no optimum, not a bottomed one.
+        raise RuntimeError(
+            f"no command schedule that does not bottom was found on the drop at {config.drop.sink_rate:.4g} m/s, "
+            f"{config.drop.sprung_mass:.5g} kg: every controller and every SLSQP start bottomed"
+        )
     optimum, source = min(candidates)
     record = {
         "optimum_W": optimum,
