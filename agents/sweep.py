@@ -56,7 +56,15 @@ from pathlib import Path
 
 import numpy as np
 
-from agents.train import HEADLINE, HYPERPARAMS_DIR, TrainConfig, config_from_args, headline, load_hyperparams
+from agents.train import (
+    HEADLINE,
+    HYPERPARAMS_DIR,
+    TrainConfig,
+    checked_setup,
+    config_from_args,
+    headline,
+    load_hyperparams,
+)
 from agents.train import parser as train_parser
 
 #: Tune's experiment directory under the sweep's directory.
@@ -67,6 +75,8 @@ PLAN = "sweep_plan.json"
 TRIAL_FILE = "trial.json"
 #: Grid keys under these prefixes set one entry of the environment kwargs or of the residual spec.
 NESTED = ("env_kwargs", "residual")
+#: Grid keys a :class:`TrainConfig` field (the command line's option) overrides when it is set.
+OVERRIDDEN_BY = {"n_timesteps": "timesteps", "n_envs": "n_envs", "env_kwargs": "env_kwargs", "residual": "residual"}
 #: Confidence of the bootstrap intervals over the seeds.
 CONFIDENCE = 0.95
 #: What the statistics over the seeds are, as the table says it.
@@ -286,9 +296,17 @@ def plan(base: TrainConfig, seeds, grid, out, tensorboard=None) -> list[dict]:
     if base.conf_file is not None:
         conf = Path(base.conf_file)
         base = replace(base, conf_file=str(conf.resolve() if conf.exists() else conf))
+    # A grid key the command line sets too would be overridden in every trial: runs alike under other names.
+    for key, _ in grid:
+        option = OVERRIDDEN_BY.get(key)
+        if option is not None and getattr(base, option) is not None:
+            raise ValueError(
+                f"--grid {key} would be overridden by --{option.replace('_', '-')} in every trial; "
+                f"drop one of them{' (or grid ' + key + '.NAME)' if key in NESTED else ''}"
+            )
     trials = []
     for point in combinations(grid):
-        for seed in seeds:
+        for index, seed in enumerate(seeds):
             run_dir = out / point["name"] / f"seed{seed}"
             tb = None
             if tensorboard is not None:
@@ -296,6 +314,11 @@ def plan(base: TrainConfig, seeds, grid, out, tensorboard=None) -> list[dict]:
                     run_dir / "tb" if tensorboard == "" else Path(tensorboard).resolve() / point["name"] / f"seed{seed}"
                 )
             config = trial_config(base, point["overrides"], seed, run_dir, tb)
+            if index == 0:  # a misspelt key or suite fails here, before the plan is written or Ray starts
+                try:
+                    checked_setup(config)
+                except ValueError as error:
+                    raise ValueError(f"grid point {point['name']}: {error}") from error
             trials.append(
                 {
                     "combination": point["name"],
@@ -469,8 +492,6 @@ def sweep(
             "trials": trials,
             "invocations": [],
         }
-        out.mkdir(parents=True, exist_ok=True)
-        plan_path.write_text(json.dumps(stored, indent=2) + "\n")
     trials = stored["trials"]
     by_key = {_key(t["combination"], t["seed"]): t for t in trials}
     trainable = tune.with_resources(
@@ -482,6 +503,16 @@ def sweep(
         ray.init(address=address or "local", include_dashboard=False if address is None else None)
     t0, wall_start = time.perf_counter(), time.time()
     try:
+        # Before the plan is written: Tune would keep a trial that asks for more CPUs than there are pending.
+        available = ray.cluster_resources().get("CPU", 0.0)
+        if stored["cpus_per_trial"] > available:
+            raise ValueError(
+                f"cpus_per_trial {stored['cpus_per_trial']:g} is more than the cluster's {available:g} CPUs: "
+                "no trial could start"
+            )
+        if not resume:
+            out.mkdir(parents=True, exist_ok=True)
+            plan_path.write_text(json.dumps(stored, indent=2) + "\n")
         run_config = tune.RunConfig(
             name=EXPERIMENT,
             storage_path=str(out),
@@ -772,7 +803,8 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    args = parser().parse_args(argv)
+    options = parser()
+    args = options.parse_args(argv)
     command = shlex.join(["python", "-m", "agents.sweep", *(sys.argv[1:] if argv is None else argv)])
     train_args = argparse.Namespace(**vars(args))
     train_args.seed, train_args.out, train_args.tensorboard = args.seeds[0], None, None
@@ -780,9 +812,12 @@ def main(argv=None) -> int:
     out = Path(args.out or f"runs/sweep_{base.env_name}_{base.algo}")
     trials = None
     if not args.resume:
-        if args.cpus_per_trial <= 0 or args.max_failures < -1:
-            raise SystemExit("--cpus-per-trial must be positive and --max-failures -1 (no limit) or more")
-        trials = plan(base, args.seeds, parse_grid(args.grid), out, args.tensorboard)
+        if not (math.isfinite(args.cpus_per_trial) and args.cpus_per_trial > 0) or args.max_failures < -1:
+            options.error("--cpus-per-trial must be a finite positive number and --max-failures -1 (no limit) or more")
+        try:
+            trials = plan(base, args.seeds, parse_grid(args.grid), out, args.tensorboard)
+        except ValueError as error:
+            options.error(str(error))
     table = sweep(trials, out, args.resume, args.cpus_per_trial, args.max_failures, args.address, command)
     print(
         f"\n{len(table['trials'])} of {table['num_trials']} trials finished in {table['wall_time_s']:.0f} s; "

@@ -41,6 +41,7 @@ or from Python, with a :class:`TrainConfig` (validated when made)::
 import argparse
 import ast
 import importlib
+import inspect
 import json
 import math
 import shlex
@@ -688,6 +689,42 @@ def train(config: TrainConfig | str | None = None, /, *args, on_validation=None,
     return _train(config, on_validation)
 
 
+def checked_setup(config: TrainConfig) -> tuple[dict, Setup, Validation]:
+    """``(raw, setup, validation)`` of a run: its YAML entry with the overrides, what :func:`prepare` makes of it
+    and its :class:`Validation`, checked before anything trains (a sweep's plan checks every trial so, rather
+    than fail in each trial on Ray).
+
+    Raises:
+        ValueError: a model keyword the algorithm's constructor does not take (a misspelt hyperparameter), an
+            environment keyword the environment does not take, or a validation suite the benchmark does not have.
+    """
+    import gymnasium as gym
+
+    raw = load_hyperparams(config.env_id, config.algo, config.conf_file)
+    raw.update(config.hyperparams or {})
+    if config.residual is not None:
+        raw["residual"] = dict(config.residual) or None
+    setup = prepare(
+        config.env_id, config.algo, raw, n_envs=config.n_envs, timesteps=config.timesteps, env_kwargs=config.env_kwargs
+    )
+    cls = algo_class(config.algo)
+    parameters = inspect.signature(cls).parameters
+    if not any(p.kind is inspect.Parameter.VAR_KEYWORD for p in parameters.values()):
+        unknown = sorted(set(setup.model_kwargs) - set(parameters))
+        if unknown:
+            raise ValueError(f"hyperparameter(s) {unknown} are not arguments of {cls.__name__}")
+    kwargs = {k: (tuple(v) if isinstance(v, list) else v) for k, v in setup.env_kwargs.items()}
+    try:
+        gym.make_vec(config.env_id, num_envs=1, vectorization_mode="vector_entry_point", **kwargs).close()
+    except TypeError as error:
+        raise ValueError(f"env_kwargs {setup.env_kwargs!r} are not arguments of {config.env_id}: {error}") from error
+    eval_suites = None if config.eval_suites is None else list(config.eval_suites)
+    validation = Validation(
+        config.env_id, setup.env_kwargs, size=config.eval_size, suites=eval_suites, select=config.select
+    )
+    return raw, setup, validation
+
+
 def _train(config: TrainConfig, on_validation=None) -> dict:
     import gymnasium
     import stable_baselines3 as sb3
@@ -699,11 +736,7 @@ def _train(config: TrainConfig, on_validation=None) -> dict:
         torch.set_num_threads(int(config.torch_threads))
     env_id, algo, seed, conf_file = config.env_id, config.algo, config.seed, config.conf_file
     cls = algo_class(algo)
-    raw = load_hyperparams(env_id, algo, conf_file)
-    raw.update(config.hyperparams or {})
-    if config.residual is not None:
-        raw["residual"] = dict(config.residual) or None
-    setup = prepare(env_id, algo, raw, n_envs=config.n_envs, timesteps=config.timesteps, env_kwargs=config.env_kwargs)
+    raw, setup, validation = checked_setup(config)
     out = config.out_dir
     out.mkdir(parents=True, exist_ok=True)
 
@@ -760,8 +793,6 @@ def _train(config: TrainConfig, on_validation=None) -> dict:
             "python": sys.version.split()[0],
         },
     }
-    eval_suites = None if config.eval_suites is None else list(config.eval_suites)
-    validation = Validation(env_id, setup.env_kwargs, size=config.eval_size, suites=eval_suites, select=config.select)
     meta["validation_set"] = validation.describe()
     meta["select"] = config.select
     eval_freq = max(setup.n_timesteps // 10, 1) if config.eval_freq is None else int(config.eval_freq)

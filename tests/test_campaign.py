@@ -86,6 +86,24 @@ def test_draws_are_seeded_per_block_in_the_support():
         FLEET_V0.draw(-1, 0, 10)
 
 
+
+def test_a_truncation_window_far_in_either_tail_keeps_its_shape():
+    # A window 9 to 10 standard deviations above the mean collapsed onto its top (Φ rounds to 1 there); it is
+    # now the mirror image of the window as far below, and one with no probability at all is an error.
+    u = np.linspace(0.0, 0.999, 7)
+    high, low = TruncatedNormal(0.0, 1.0, 9.0, 10.0).ppf(u), TruncatedNormal(0.0, 1.0, -10.0, -9.0).ppf(1.0 - u)
+    np.testing.assert_allclose(high, -low, rtol=1e-9)
+    assert high[0] == 9.0 and np.all(np.diff(high) > 0.0) and high[-1] < 10.0
+    # The mean of the normal truncated to [9, 10] is φ(9)/Φ(−9), about 9.11 (the inverse Mills ratio).
+    assert TruncatedNormal(0.0, 1.0, 9.0, 10.0).ppf(np.linspace(0.0005, 0.9995, 1000)).mean() == pytest.approx(
+        9.1, abs=0.02
+    )
+    far = LogNormal(1.0, 0.1, 3.0, 4.0).ppf(u)
+    assert far[0] == pytest.approx(3.0, rel=1e-12) and np.all(np.diff(far) > 0.0) and far[-1] < 4.0
+    with pytest.raises(ValueError, match="no probability"):
+        TruncatedNormal(0.0, 1.0, 40.0, 41.0).ppf(u)
+
+
 def test_appending_a_condition_leaves_the_earlier_draws_unchanged():
     wider = FleetDistribution("v1-like", FLEET_V0.conditions + (Condition("temperature", Uniform(250.0, 320.0)),))
     old, new = FLEET_V0.draw(0, 5, 500), wider.draw(0, 5, 500)
@@ -480,6 +498,17 @@ def test_the_command_line(local_ray, tmp_path, capsys):
     assert "| once per |" in capsys.readouterr().out
 
 
+@pytest.fixture
+def no_ray(monkeypatch):
+    """Ray may not start: a bad argument must fail in ``plan``, before any task (or Ray itself) runs."""
+    from baselines.campaign import runner
+
+    def refuse(address):
+        raise AssertionError("Ray was started")
+
+    monkeypatch.setattr(runner, "_start_ray", refuse)
+
+
 @pytest.mark.parametrize(
     ("kwargs", "field"),
     [
@@ -487,17 +516,47 @@ def test_the_command_line(local_ray, tmp_path, capsys):
         ({"landings": 512, "block_size": 256, "shards": 3}, "shards"),
         ({"seed": -1}, "seed"),
         ({"cpus_per_task": 0}, "cpus_per_task"),
+        ({"cpus_per_task": math.nan}, "cpus_per_task"),
+        ({"cpus_per_task": math.inf}, "cpus_per_task"),
+        ({"controller": None}, "controller"),
+        ({"env_kwargs": "abc"}, "env_kwargs"),
+        ({"env_kwargs": {"bogus": 1}}, "env_kwargs.*bogus"),
+        ({"env": "gear_env/Actuator-v0"}, "no fleet distribution"),
     ],
 )
-def test_run_validates_its_arguments(kwargs, field):
+def test_run_validates_its_arguments_before_ray_starts(no_ray, kwargs, field):
     from baselines.campaign import run
 
     with pytest.raises(ValueError, match=field):
-        run(progress=False, **kwargs)
+        run(progress=False, **{"landings": 10, **kwargs})
 
 
-def test_an_unknown_controller_fails_before_ray_starts():
+def test_an_unknown_controller_fails_before_ray_starts(no_ray):
     from baselines.campaign import run
 
     with pytest.raises(KeyError, match="no_such"):
         run(controller="no_such", landings=10, progress=False)
+
+
+def test_more_cpus_per_task_than_the_cluster_has_is_refused(local_ray):
+    # Ray would keep such a task pending for ever.
+    from baselines.campaign import run
+
+    with pytest.raises(ValueError, match="cpus_per_task 4096 is more than the cluster's"):
+        run(landings=10, block_size=10, cpus_per_task=4096, progress=False)
+
+
+def test_the_command_line_refuses_bad_arguments_before_simulating(no_ray, tmp_path, capsys):
+    from baselines.campaign.cli import main
+
+    blocked = tmp_path / "a_file"
+    blocked.write_text("")
+    for argv, message in (
+        (["--landings", "4", "--out", str(blocked / "sub")], "--out"),
+        (["--landings", "-5", "--out", str(tmp_path / "out")], "landings must be an integer of at least 1"),
+        (["--controller", "no_such", "--landings", "4", "--out", str(tmp_path / "out")], "no_such"),
+    ):
+        with pytest.raises(SystemExit) as exit_info:
+            main(argv)
+        assert exit_info.value.code == 2
+        assert message in capsys.readouterr().err

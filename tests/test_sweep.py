@@ -99,6 +99,36 @@ def test_plan_is_one_trial_per_seed_and_point_with_the_train_overrides(tmp_path)
         assert agent_sweep.replace(again, hyperparams=config.hyperparams, residual=config.residual) == config
 
 
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--grid", "learnin_rate=1e-4,3e-4"], r"hyperparameter\(s\) \['learnin_rate'\] are not arguments of SAC"),
+        (["--grid", "env_kwargs.bogus=1"], "env_kwargs .* are not arguments of gear_env/DropTest-v0"),
+        (["--eval-suites", "nosuch"], "no validation suites"),
+        (["--grid", "n_timesteps=1000,2000"], "--grid n_timesteps would be overridden by --timesteps"),
+        (["--n-envs", "2", "--grid", "n_envs=4,8"], "--grid n_envs would be overridden by --n-envs"),
+    ],
+)
+def test_a_plan_refuses_what_no_trial_could_run_or_would_read(tmp_path, capsys, extra, message):
+    # Each was accepted, wrote the plan and failed in every trial on Ray (or trained alike under other names).
+    argv = ["--env", DROP, "--algo", "sac", "--seeds", "0", "--timesteps", "1000", *extra]
+    with pytest.raises(ValueError, match=message):
+        _plan(argv, tmp_path / "sweep")
+    with pytest.raises(SystemExit) as exit_info:
+        agent_sweep.main([*argv, "--out", str(tmp_path / "cli")])
+    assert exit_info.value.code == 2 and not (tmp_path / "cli").exists()
+    assert "sweep" not in capsys.readouterr().out
+
+
+def test_a_sweep_asking_more_cpus_than_the_cluster_has_is_refused_before_its_plan(local_ray, tmp_path):
+    # Tune kept such a trial pending for ever.
+    trials = _plan(["--env", DROP, "--algo", "sac", "--seeds", "0", "--timesteps", "600"], tmp_path / "sweep")
+    with pytest.raises(ValueError, match="cpus_per_trial 4096 is more than the cluster's"):
+        agent_sweep.sweep(trials, tmp_path / "sweep", cpus_per_trial=4096)
+    assert not (tmp_path / "sweep" / agent_sweep.PLAN).exists()
+
+
 def _entry(score, peak):
     suites = {"nominal": {"mean_peak_ground_force_W": peak, "bottoming_rate": 0.0, "mean_return": score}}
     return {"timesteps": 600, "wall_s": 1.0, "score": score, "suites": suites, "targets_met": 1}

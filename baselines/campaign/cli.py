@@ -1,9 +1,11 @@
 """The campaign's command line: ``python -m baselines.campaign`` (``gear-env-campaign``)."""
 
 import argparse
+import os
+from pathlib import Path
 
 from baselines.campaign import report
-from baselines.campaign.runner import BLOCK_SIZE, run
+from baselines.campaign.runner import BLOCK_SIZE, execute, plan
 
 __all__ = ["main", "parser"]
 
@@ -29,24 +31,35 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    """Run the campaign, write its files and print its table."""
+    """Run the campaign, write its files and print its table; a bad argument or ``--out`` is a usage error
+    before any landing is simulated."""
     from baselines.controller import AGENT_PREFIX, load_plugins
 
-    args = parser().parse_args(argv)
+    options = parser()
+    args = options.parse_args(argv)
     if args.controller.startswith(AGENT_PREFIX):
         load_plugins()
-    result = run(
-        controller=args.controller,
-        landings=args.landings,
-        env=args.env,
-        shards=args.shards,
-        seed=args.seed,
-        address=args.address,
-        block_size=args.block_size,
-        cpus_per_task=args.cpus_per_task,
-        max_retries=args.max_retries,
-        progress=not args.quiet,
-    )
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        options.error(f"--out {args.out}: {error}")
+    if not os.access(out, os.W_OK):
+        options.error(f"--out {args.out}: not writable")
+    try:
+        campaign = plan(
+            controller=args.controller,
+            landings=args.landings,
+            env=args.env,
+            shards=args.shards,
+            seed=args.seed,
+            block_size=args.block_size,
+            cpus_per_task=args.cpus_per_task,
+            max_retries=args.max_retries,
+        )
+    except (ValueError, KeyError) as error:
+        options.error(error.args[0] if error.args else str(error))
+    result = execute(campaign, args.address, progress=not args.quiet)
     command = report.command_line(
         controller=args.controller,
         landings=args.landings,

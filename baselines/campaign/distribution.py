@@ -115,6 +115,23 @@ def _ndtri(p):
     return ndtri(p)
 
 
+def _truncated_standard_normal(za: float, zb: float, u: np.ndarray, law: str) -> np.ndarray:
+    """Quantiles at ``u`` of the standard normal truncated to ``[za, zb]``.
+
+    A window above the mean goes through the survival function: there ``Φ`` rounds towards 1 and the window's
+    quantiles collapsed onto its top (9 to 10 standard deviations up gave 10 everywhere), where ``Φ(−z)``
+    keeps its digits.  A window with no probability in double precision is a ``ValueError`` naming ``law``.
+    """
+    above = za > 0.0
+    # The window's ends as probabilities: Φ(−z) from the top of the window above the mean, else Φ(z).
+    lower, upper = (_ndtr(-zb), _ndtr(-za)) if above else (_ndtr(za), _ndtr(zb))
+    if not upper > lower:
+        raise ValueError(f"{law}: the truncation window has no probability in double precision")
+    if above:
+        return -_ndtri(upper - u * (upper - lower))
+    return _ndtri(lower + u * (upper - lower))
+
+
 @dataclass(frozen=True)
 class Uniform:
     """Uniform on ``[low, high]``.
@@ -162,9 +179,8 @@ class TruncatedNormal:
         _bounds("TruncatedNormal", self.low, self.high)
 
     def ppf(self, u: np.ndarray) -> np.ndarray:
-        a = _ndtr((self.low - self.mean) / self.sd)
-        b = _ndtr((self.high - self.mean) / self.sd)
-        return np.clip(self.mean + self.sd * _ndtri(a + u * (b - a)), self.low, self.high)
+        za, zb = (self.low - self.mean) / self.sd, (self.high - self.mean) / self.sd
+        return np.clip(self.mean + self.sd * _truncated_standard_normal(za, zb, u, repr(self)), self.low, self.high)
 
 
 @dataclass(frozen=True)
@@ -200,8 +216,8 @@ class LogNormal:
         return -math.inf if x == 0.0 else math.log(x / self.median) / self.sigma
 
     def ppf(self, u: np.ndarray) -> np.ndarray:
-        a, b = _ndtr(self._z(self.low)), _ndtr(self._z(self.high))
-        return np.clip(self.median * np.exp(self.sigma * _ndtri(a + u * (b - a))), self.low, self.high)
+        z = _truncated_standard_normal(self._z(self.low), self._z(self.high), u, repr(self))
+        return np.clip(self.median * np.exp(self.sigma * z), self.low, self.high)
 
     def exceeded_once_in(self, landings: float) -> float:
         """The value exceeded with probability ``1/landings`` (truncation ignored: for the docs' figures)."""
@@ -362,7 +378,7 @@ DISTRIBUTIONS: dict[str, FleetDistribution] = {"gear_env/DropTest-v0": FLEET_V0,
 
 
 def distribution_for(env_id: str) -> FleetDistribution:
-    """The :data:`DISTRIBUTIONS` entry of ``env_id``; ``KeyError`` naming the known ids otherwise."""
+    """The :data:`DISTRIBUTIONS` entry of ``env_id``; ``ValueError`` naming the known ids otherwise."""
     if env_id not in DISTRIBUTIONS:
-        raise KeyError(f"no fleet distribution for {env_id!r}; known: {', '.join(DISTRIBUTIONS)}")
+        raise ValueError(f"no fleet distribution for {env_id!r}; known: {', '.join(DISTRIBUTIONS)}")
     return DISTRIBUTIONS[env_id]

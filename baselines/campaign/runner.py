@@ -27,12 +27,14 @@ Ray: each shard is a task (``num_cpus=cpus_per_task``, ``max_retries``, ``retry_
 task that raises or whose worker dies is run again, and its blocks are kept once, by block index.
 Without ``address`` (and no ``RAY_ADDRESS``) :func:`run` starts a local Ray on this machine's cores and
 shuts it down at the end; with one it connects to that cluster; if Ray is already initialized in the
-process it uses that and leaves it running.  Ray is imported only inside :func:`run`.
+process it uses that and leaves it running.  Ray is imported only inside :func:`execute`; :func:`plan` checks the
+arguments before it (a bad one fails before any landing is simulated).
 """
 
 import math
 import os
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -49,8 +51,11 @@ __all__ = [
     "IN_SERVICE_METRICS",
     "METRICS",
     "CampaignJob",
+    "CampaignPlan",
     "FailOnce",
     "PinnedConditions",
+    "execute",
+    "plan",
     "run",
     "simulate_block",
 ]
@@ -167,6 +172,8 @@ class CampaignJob:
         if unknown:
             raise ValueError(f"distribution knob(s) {unknown} are not knobs of {env}; known: {', '.join(keywords)}")
         ranges = {keywords[c.knob]: c.support for c in distribution.conditions}
+        if env_kwargs is not None and not isinstance(env_kwargs, Mapping):
+            raise ValueError(f"env_kwargs must be None or a dict of the environment's arguments, got {env_kwargs!r}")
         env_kwargs = dict(env_kwargs or {})
         clash = sorted(set(env_kwargs) & set(ranges) | set(env_kwargs) & {"num_envs", "record_metrics"})
         if clash:
@@ -259,10 +266,75 @@ def _start_ray(address):
     if ray.is_initialized():
         return ray, False
     if address is None and not os.environ.get("RAY_ADDRESS"):
-        ray.init(include_dashboard=False, configure_logging=True, logging_level="warning")
+        # "local": a new Ray here, not one a `ray start` left on this machine (which a bare init() joins).
+        ray.init(address="local", include_dashboard=False, configure_logging=True, logging_level="warning")
     else:
         ray.init(address=address)
     return ray, True
+
+
+@dataclass(frozen=True)
+class CampaignPlan:
+    """A validated campaign (:func:`plan`): its job, its blocks grouped into shards, and its counts."""
+
+    job: CampaignJob
+    landings: int
+    blocks: int
+    groups: tuple
+    max_retries: int
+
+
+def plan(
+    controller: str = "force_tracking",
+    landings: int = 1_000_000,
+    env: str = "gear_env/DropTest-v0",
+    shards: int | None = None,
+    seed: int = 0,
+    block_size: int = BLOCK_SIZE,
+    cpus_per_task: float = 1.0,
+    max_retries: int = 3,
+    distribution: FleetDistribution | None = None,
+    env_kwargs: dict | None = None,
+    fail_once: FailOnce | None = None,
+) -> CampaignPlan:
+    """Check a campaign's arguments (those of :func:`run` but ``address`` and ``progress``) before any work.
+
+    The controller is designed and a one-member environment built with ``env_kwargs``, so that an unknown
+    controller or keyword fails here, not in every Ray task after its retries.
+
+    Raises:
+        ValueError: an argument out of its range or of the wrong type, naming it; ``KeyError``: an unknown
+            controller (:func:`baselines.controller.make_controller`).
+    """
+    if not isinstance(controller, str):
+        raise ValueError(f"controller must be a controller's name, got {controller!r}")
+    landings = _check_int("landings", landings, 1)
+    seed = _check_int("seed", seed, 0)
+    block_size = _check_int("block_size", block_size, 1)
+    max_retries = _check_int("max_retries", max_retries, 0)
+    if (
+        isinstance(cpus_per_task, bool)
+        or not isinstance(cpus_per_task, (int, float))
+        or not (math.isfinite(cpus_per_task) and cpus_per_task > 0)
+    ):
+        raise ValueError(f"cpus_per_task must be a finite positive number, got {cpus_per_task!r}")
+    blocks = math.ceil(landings / block_size)
+    shards = blocks if shards is None else _check_int("shards", shards, 1)
+    if shards > blocks:
+        raise ValueError(f"shards must be at most the number of blocks ({blocks} of {block_size}), got {shards}")
+    distribution = distribution_for(registry.spec(env).id) if distribution is None else distribution
+    job = CampaignJob.build(
+        env, controller, distribution, seed, block_size, float(cpus_per_task), fail_once, env_kwargs
+    )
+    job.design()  # fail here, not in every task, on an unknown controller
+    try:
+        gym.make_vec(
+            job.env, num_envs=1, vectorization_mode="vector_entry_point", **job.ranges, **job.env_kwargs
+        ).close()
+    except TypeError as error:
+        raise ValueError(f"env_kwargs {job.env_kwargs!r} are not arguments of {job.env}: {error}") from error
+    groups = tuple(tuple(int(b) for b in group) for group in np.array_split(np.arange(blocks), shards))
+    return CampaignPlan(job, landings, blocks, groups, max_retries)
 
 
 def run(
@@ -280,7 +352,8 @@ def run(
     env_kwargs: dict | None = None,
     fail_once: FailOnce | None = None,
 ) -> dict:
-    """Simulate ``landings`` landings on Ray; returns ``{"per_landing", "info"}``.
+    """Simulate ``landings`` landings on Ray; returns ``{"per_landing", "info"}``: :func:`execute` of
+    :func:`plan`.
 
     Args:
         controller: a controller name of the environment (``make_controller``).
@@ -290,7 +363,7 @@ def run(
         seed: the campaign's seed (non-negative).
         address: a Ray cluster to connect to (default: ``RAY_ADDRESS``, else a local Ray).
         block_size: landings per block (the unit of simulation; changing it changes the figures).
-        cpus_per_task: the CPUs each task asks Ray for (and numba's threads in it).
+        cpus_per_task: the CPUs each task asks Ray for (and numba's threads in it); at most the cluster's.
         max_retries: Ray's retries of a failed task.
         progress: a progress bar over blocks.
         distribution: the touchdown conditions (default: :func:`distribution_for` ``(env)``).
@@ -301,32 +374,46 @@ def run(
     ``per_landing`` is ``{"landing": indices, knob: SI values..., metric: values...}`` in landing order;
     ``info`` has the blocks, shards, wall time and Ray's address and CPUs.
     """
-    landings = _check_int("landings", landings, 1)
-    seed = _check_int("seed", seed, 0)
-    block_size = _check_int("block_size", block_size, 1)
-    max_retries = _check_int("max_retries", max_retries, 0)
-    if isinstance(cpus_per_task, bool) or not isinstance(cpus_per_task, (int, float)) or not cpus_per_task > 0:
-        raise ValueError(f"cpus_per_task must be positive, got {cpus_per_task!r}")
-    blocks = math.ceil(landings / block_size)
-    shards = blocks if shards is None else _check_int("shards", shards, 1)
-    if shards > blocks:
-        raise ValueError(f"shards must be at most the number of blocks ({blocks} of {block_size}), got {shards}")
-    distribution = distribution_for(registry.spec(env).id) if distribution is None else distribution
-    job = CampaignJob.build(
-        env, controller, distribution, seed, block_size, float(cpus_per_task), fail_once, env_kwargs
+    campaign = plan(
+        controller,
+        landings,
+        env,
+        shards,
+        seed,
+        block_size,
+        cpus_per_task,
+        max_retries,
+        distribution,
+        env_kwargs,
+        fail_once,
     )
-    job.design()  # fail here, not in every task, on an unknown controller
-    groups = [tuple(int(b) for b in group) for group in np.array_split(np.arange(blocks), shards)]
+    return execute(campaign, address, progress)
 
+
+def execute(campaign: CampaignPlan, address: str | None = None, progress: bool = True) -> dict:
+    """Run a :func:`plan` on Ray (see :func:`run`).
+
+    Raises:
+        ValueError: the plan's ``cpus_per_task`` is more than the cluster's CPUs (no task could ever start).
+    """
     from tqdm.auto import tqdm
 
+    job, blocks = campaign.job, campaign.blocks
     start = time.perf_counter()
     ray, started = _start_ray(address)
     results = {}
     try:
-        task = ray.remote(num_cpus=cpus_per_task, max_retries=max_retries, retry_exceptions=True)(simulate_shard)
+        available = ray.cluster_resources().get("CPU", 0.0)
+        if job.cpus_per_task > available:
+            raise ValueError(
+                f"cpus_per_task {job.cpus_per_task:g} is more than the cluster's {available:g} CPUs: "
+                "no task could start"
+            )
+        task = ray.remote(num_cpus=job.cpus_per_task, max_retries=campaign.max_retries, retry_exceptions=True)(
+            simulate_shard
+        )
         shared = ray.put(job)
-        pending = [task.remote(shared, group) for group in groups]
+        pending = [task.remote(shared, group) for group in campaign.groups]
         with tqdm(total=blocks, desc="campaign", unit="block", disable=not progress) as bar:
             while pending:
                 done, pending = ray.wait(pending, num_returns=1)
@@ -344,22 +431,22 @@ def run(
     if sorted(results) != list(range(blocks)):
         raise RuntimeError(f"blocks missing from the results: {sorted(set(range(blocks)) - set(results))}")
     keys = list(results[0])
-    per_landing = {"landing": np.arange(landings, dtype=np.int64)}
+    per_landing = {"landing": np.arange(campaign.landings, dtype=np.int64)}
     for key in keys:
-        per_landing[key] = np.concatenate([results[b][key] for b in range(blocks)])[:landings]
+        per_landing[key] = np.concatenate([results[b][key] for b in range(blocks)])[: campaign.landings]
     info = {
-        "landings": landings,
-        "controller": controller,
+        "landings": campaign.landings,
+        "controller": job.controller,
         "env": job.env,
-        "seed": seed,
-        "block_size": block_size,
+        "seed": job.seed,
+        "block_size": job.block_size,
         "blocks": blocks,
-        "simulated_landings": blocks * block_size,
-        "shards": shards,
-        "cpus_per_task": float(cpus_per_task),
-        "max_retries": max_retries,
+        "simulated_landings": blocks * job.block_size,
+        "shards": len(campaign.groups),
+        "cpus_per_task": job.cpus_per_task,
+        "max_retries": campaign.max_retries,
         "ray": cluster,
         "wall_time_s": wall,
-        "distribution": distribution,
+        "distribution": job.distribution,
     }
     return {"per_landing": per_landing, "info": info}

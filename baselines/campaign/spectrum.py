@@ -26,7 +26,8 @@ import numpy as np
 __all__ = ["LEVELS", "MIN_EXCEEDANCES", "exceedance_curve", "exceedance_quantile", "quantiles"]
 
 #: The exceedance rates reported: once per 10³, 10⁴, 10⁵ and 10⁶ landings (the keys of ``spectrum.json``); 10³
-#: is what a campaign of 10⁴ to 10⁵ landings can estimate (NACA Report 1214 quotes its sink rates at it too).
+#: is all that a campaign of 10⁴ landings up to (not including) 10⁵ can estimate (NACA Report 1214 quotes its
+#: sink rates at it too).
 LEVELS = {"1e-3": 1e-3, "1e-4": 1e-4, "1e-5": 1e-5, "1e-6": 1e-6}
 
 #: Fewest expected exceedances ``N·q`` for a level to be estimated (chosen; see the module).
