@@ -33,11 +33,16 @@ DEFAULT_KNOTS = 40
 #: The knots' span and the constraints' window, in first compressions of the warm start: the optimum spreads
 #: its force over the stroke, so its compression may last longer than the controller's.
 SPAN_FACTOR, WINDOW_FACTOR = 1.1, 1.2
-#: The drops of the convergence check, by suite.
+#: The drops of the convergence check, by suite: the FAR 25 drops too, whose span from passive to the optimum
+#: is the smallest (0.05 W at the limit drop), so that an error of the optimum moves their scores the most.
 CHECK_DROPS = {
     "nominal": (0,),
+    "far25_limit": (0,),
+    "far25_reserve": (0,),
     "monte_carlo": (0, 1, 2),
     "in_service_nominal": (0,),
+    "in_service_far25_limit": (0,),
+    "in_service_far25_reserve": (0,),
     "in_service_monte_carlo": (0, 1, 2),
 }
 

@@ -15,8 +15,9 @@ _RESULTS_HEADER = (
     "| flat-force bound (W) | optimum / bound |\n| --- | --- | --- | --- | --- | --- | --- |"
 )
 _CONVERGENCE_HEADER = (
-    "| suite | drop | optimum, {knots} knots | passive start | difference | {fine} knots | difference |\n"
-    "| --- | --- | --- | --- | --- | --- | --- |"
+    "| suite | drop | optimum, {knots} knots | passive start | difference | {fine} knots | difference "
+    "| score points |\n"
+    "| --- | --- | --- | --- | --- | --- | --- | --- |"
 )
 
 
@@ -90,18 +91,31 @@ def convergence_table(data: dict) -> str:
     fine = {c["halved_spacing_knots"] for c in checks}
     if len(knots) != 1 or len(fine) != 1:
         raise ValueError(f"the convergence checks mix knot counts: {sorted(knots)} and {sorted(fine)}")
+    points = [_score_points(data, c) for c in checks]
     rows = [
         f"| `{c['suite']}` | {c['drop']} | {c['optimum_W']:.5f} W | {c['passive_start_W']:.5f} W "
         f"| {100 * c['starts_difference']:.3f} % | {c['halved_spacing_W']:.5f} W "
-        f"| {100 * c['spacing_difference']:.3f} % |"
-        for c in checks
+        f"| {100 * c['spacing_difference']:.3f} % | {p:.2f} |"
+        for c, p in zip(checks, points, strict=True)
     ]
     largest = (
         f"The largest differences: {100 * max(c['starts_difference'] for c in checks):.3f} % between the starts, "
-        f"{100 * max(c['spacing_difference'] for c in checks):.3f} % from halving the spacing."
+        f"{100 * max(c['spacing_difference'] for c in checks):.3f} % from halving the spacing. Score points: "
+        f"what the halving moves a normalized score by, `100·(optimum − finer)/(passive − finer)` with the drop's "
+        f"passive peak (largest {max(points):.2f}): the finer knots are lower on every drop, so the shipped "
+        "optimum is above the schedules' limit by at least that much, and a score near 100 reads that much high."
     )
     header = _CONVERGENCE_HEADER.format(knots=knots.pop(), fine=fine.pop())
     return "\n".join([header, *rows]) + "\n\n" + largest + "\n"
+
+
+def _score_points(data: dict, check: dict) -> float:
+    """What the check's halved knot spacing moves a normalized score by: ``100·(optimum − finer)/(passive −
+    finer)``, with the passive peak of the check's drop."""
+    drop = data["suites"][check["suite"]]["drops"][check["drop"]]
+    passive = drop["controllers"]["passive"]["peak_W"]
+    finer = check["halved_spacing_W"]
+    return 100.0 * (check["optimum_W"] - finer) / (passive - finer)
 
 
 #: The files ``--report DIR`` writes, and what each holds.
