@@ -86,7 +86,6 @@ def test_draws_are_seeded_per_block_in_the_support():
         FLEET_V0.draw(-1, 0, 10)
 
 
-
 def test_a_truncation_window_far_in_either_tail_keeps_its_shape():
     # A window 9 to 10 standard deviations above the mean collapsed onto its top (Φ rounds to 1 there); it is
     # now the mirror image of the window as far below, and one with no probability at all is an error.

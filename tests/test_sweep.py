@@ -99,7 +99,6 @@ def test_plan_is_one_trial_per_seed_and_point_with_the_train_overrides(tmp_path)
         assert agent_sweep.replace(again, hyperparams=config.hyperparams, residual=config.residual) == config
 
 
-
 @pytest.mark.parametrize(
     ("extra", "message"),
     [
