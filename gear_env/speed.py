@@ -471,7 +471,7 @@ def write_markdown(results: dict, path, command: str, **kwargs) -> Path:
 
 
 def main(argv=None) -> dict:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="gear-env-speed", description=__doc__.splitlines()[0])
     parser.add_argument(
         "--out",
         default="speed.json",

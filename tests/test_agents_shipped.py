@@ -53,7 +53,8 @@ def test_shipped_policy_meets_its_targets(name, tmp_path):
     every_suite = [suite.name for suite in ENVS["Retraction"].suites if suite.env_id is None]
     env = json.loads((SHIPPED[name] / "train.json").read_text())["env_name"]
     quick = env != "DropTest"  # DropTest's thin pass is checked where it was measured: 1,000 drops, about 40 s
-    result = check(name, suites=every_suite, quick=quick, out=tmp_path)  # benchmark.run + the agents' targets
+    suites = every_suite if env == "Retraction" else None  # DropTest's targets all count: it takes no suites
+    result = check(name, suites=suites, quick=quick, out=tmp_path)  # benchmark.run + the agents' targets
     assert result["targets"], result["rows"]
     failed = [f"{t.target}: {t.detail}" for t in result["targets"] if not t.holds]
     assert not failed, failed
