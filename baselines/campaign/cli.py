@@ -39,13 +39,6 @@ def main(argv=None) -> int:
     args = options.parse_args(argv)
     if args.controller.startswith(AGENT_PREFIX):
         load_plugins()
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        options.error(f"--out {args.out}: {error}")
-    if not os.access(out, os.W_OK):
-        options.error(f"--out {args.out}: not writable")
     try:
         campaign = plan(
             controller=args.controller,
@@ -59,6 +52,13 @@ def main(argv=None) -> int:
         )
     except (ValueError, KeyError) as error:
         options.error(error.args[0] if error.args else str(error))
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        options.error(f"--out {args.out}: {error}")
+    if not os.access(out, os.W_OK):
+        options.error(f"--out {args.out}: not writable")
     result = execute(campaign, args.address, progress=not args.quiet)
     command = report.command_line(
         controller=args.controller,
