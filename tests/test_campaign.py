@@ -552,7 +552,7 @@ def test_the_command_line_refuses_bad_arguments_before_simulating(no_ray, tmp_pa
     blocked.write_text("")
     for argv, message in (
         (["--landings", "4", "--out", str(blocked / "sub")], "--out"),
-        (["--landings", "-5", "--out", str(tmp_path / "out")], "landings must be an integer of at least 1"),
+        (["--landings", "-5", "--out", str(tmp_path / "out")], "landings must be a positive integer"),
         (["--controller", "no_such", "--landings", "4", "--out", str(tmp_path / "out")], "no_such"),
     ):
         with pytest.raises(SystemExit) as exit_info:

@@ -74,6 +74,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from gear_env import units
+from gear_env.params._checks import count
 from gear_env.params.strut import STANDARD_TEMPERATURE
 
 __all__ = [
@@ -301,8 +302,7 @@ class FleetDistribution:
         uniforms are drawn at once, condition ``k``'s landings from row ``k``.
         """
         for name, value, least in (("seed", seed, 0), ("block", block, 0), ("size", size, 1)):
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
-                raise ValueError(f"{name} must be an integer of at least {least}, got {value!r}")
+            count(name, value, least)
         uniforms = np.random.default_rng([int(seed), int(block)]).random((len(self.conditions), int(size)))
         return {c.knob: np.asarray(c.law.ppf(uniforms[k]), dtype=np.float64) for k, c in enumerate(self.conditions)}
 

@@ -45,6 +45,7 @@ from gymnasium.utils import seeding
 from baselines.campaign.distribution import FleetDistribution, distribution_for
 from baselines.controller import make_controller, rollout
 from gear_env import registry
+from gear_env.params._checks import count, positive
 
 __all__ = [
     "BLOCK_SIZE",
@@ -253,12 +254,6 @@ def simulate_shard(job: CampaignJob, blocks: tuple) -> dict:
     return {int(block): simulate_block(job, int(block)) for block in blocks}
 
 
-def _check_int(name: str, value, least: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
-        raise ValueError(f"{name} must be an integer of at least {least}, got {value!r}")
-    return int(value)
-
-
 def _start_ray(address):
     """``(ray, started)``: Ray initialized (local, or connected to ``address``/``RAY_ADDRESS``)."""
     import ray
@@ -308,18 +303,13 @@ def plan(
     """
     if not isinstance(controller, str):
         raise ValueError(f"controller must be a controller's name, got {controller!r}")
-    landings = _check_int("landings", landings, 1)
-    seed = _check_int("seed", seed, 0)
-    block_size = _check_int("block_size", block_size, 1)
-    max_retries = _check_int("max_retries", max_retries, 0)
-    if (
-        isinstance(cpus_per_task, bool)
-        or not isinstance(cpus_per_task, (int, float))
-        or not (math.isfinite(cpus_per_task) and cpus_per_task > 0)
-    ):
-        raise ValueError(f"cpus_per_task must be a finite positive number, got {cpus_per_task!r}")
+    landings = count("landings", landings)
+    seed = count("seed", seed, least=0)
+    block_size = count("block_size", block_size)
+    max_retries = count("max_retries", max_retries, least=0)
+    positive("cpus_per_task", cpus_per_task)
     blocks = math.ceil(landings / block_size)
-    shards = blocks if shards is None else _check_int("shards", shards, 1)
+    shards = blocks if shards is None else count("shards", shards)
     if shards > blocks:
         raise ValueError(f"shards must be at most the number of blocks ({blocks} of {block_size}), got {shards}")
     distribution = distribution_for(registry.spec(env).id) if distribution is None else distribution
