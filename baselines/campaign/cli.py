@@ -39,16 +39,11 @@ def main(argv=None) -> int:
     args = options.parse_args(argv)
     if args.controller.startswith(AGENT_PREFIX):
         load_plugins()
+    # What the recorded command names, in its order; the campaign takes these and how it runs on Ray.
+    scenario = {name: getattr(args, name) for name in ("controller", "landings", "env", "shards", "seed")}
     try:
         campaign = plan(
-            controller=args.controller,
-            landings=args.landings,
-            env=args.env,
-            shards=args.shards,
-            seed=args.seed,
-            block_size=args.block_size,
-            cpus_per_task=args.cpus_per_task,
-            max_retries=args.max_retries,
+            **scenario, block_size=args.block_size, cpus_per_task=args.cpus_per_task, max_retries=args.max_retries
         )
     except (ValueError, KeyError) as error:
         options.error(error.args[0] if error.args else str(error))
@@ -61,13 +56,7 @@ def main(argv=None) -> int:
         options.error(f"--out {args.out}: not writable")
     result = execute(campaign, args.address, progress=not args.quiet)
     command = report.command_line(
-        controller=args.controller,
-        landings=args.landings,
-        env=args.env,
-        shards=args.shards,
-        seed=args.seed,
-        out=args.out,
-        block_size=None if args.block_size == BLOCK_SIZE else args.block_size,
+        **scenario, out=args.out, block_size=None if args.block_size == BLOCK_SIZE else args.block_size
     )
     summary, paths = report.write(args.out, result, command, plots=not args.no_plot)
     print(report.format_markdown(summary))
