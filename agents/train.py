@@ -218,6 +218,11 @@ def _import(path: str):
 # Environments ----------------------------------------------------------------------------------------------
 
 
+def env_arguments(env_kwargs: dict | None) -> dict:
+    """``env_kwargs`` as the environments take them: the YAML's (and JSON's) lists as tuples (the ranges)."""
+    return {k: (tuple(v) if isinstance(v, list) else v) for k, v in (env_kwargs or {}).items()}
+
+
 def make_vec_env(
     env_id: str,
     n_envs: int,
@@ -241,7 +246,7 @@ def make_vec_env(
     import gear_env  # noqa: F401  (registers the environments)
     from agents.vec_env import SB3VecEnv
 
-    kwargs = {k: (tuple(v) if isinstance(v, list) else v) for k, v in (env_kwargs or {}).items()}
+    kwargs = env_arguments(env_kwargs)
     kwargs.setdefault("record_metrics", record_metrics)
     vec = gym.make_vec(env_id, num_envs=n_envs, autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
     venv = SB3VecEnv(vec, member_seeds)
@@ -362,7 +367,7 @@ class Validation:
         if self.suites is None:
             import gymnasium as gym
 
-            kwargs = {k: (tuple(v) if isinstance(v, list) else v) for k, v in self.env_kwargs.items()}
+            kwargs = env_arguments(self.env_kwargs)
             env = gym.make_vec(self.env_id, num_envs=self.size, record_metrics=True, **kwargs)
             controller = policy.controller(None, name="validation")
             metrics, returns = _episodes(env, controller, self.seed_offset)
@@ -713,9 +718,10 @@ def checked_setup(config: TrainConfig) -> tuple[dict, Setup, Validation]:
         unknown = sorted(set(setup.model_kwargs) - set(parameters))
         if unknown:
             raise ValueError(f"hyperparameter(s) {unknown} are not arguments of {cls.__name__}")
-    kwargs = {k: (tuple(v) if isinstance(v, list) else v) for k, v in setup.env_kwargs.items()}
     try:
-        gym.make_vec(config.env_id, num_envs=1, vectorization_mode="vector_entry_point", **kwargs).close()
+        gym.make_vec(
+            config.env_id, num_envs=1, vectorization_mode="vector_entry_point", **env_arguments(setup.env_kwargs)
+        ).close()
     except TypeError as error:
         raise ValueError(f"env_kwargs {setup.env_kwargs!r} are not arguments of {config.env_id}: {error}") from error
     eval_suites = None if config.eval_suites is None else list(config.eval_suites)
