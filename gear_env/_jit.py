@@ -61,6 +61,10 @@ kernel = numba.njit(cache=True, nogil=True)
 #: through a function boundary they cost an atomic reference-count update per array argument (a packed
 #: parameter row) and block LLVM's optimization across them: the drop derivative took 160 ns a call
 #: so, 121 ns inlined (87 ns with the ``lazy_select`` branches inlined too, their dispatch of fixed arity).
+#: The environments' per-member update (``_update_one``, ``write_observation``, ``read_sensors``) is one
+#: too: called once per member with a dozen of the batch's arrays, its reference counts are the same
+#: counters on every thread, and on two cores that contention cost DropTest-v0's threaded update at
+#: N = 4,096 about 120 ns a member, 45 ns inlined.
 inline_kernel = numba.njit(cache=True, nogil=True, inline="always")
 
 # OpenMP threads spin-wait by default: with another busy process on this 2-core machine

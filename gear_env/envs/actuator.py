@@ -134,7 +134,7 @@ import numba
 import numpy as np
 
 from gear_env import presets
-from gear_env._jit import kernel
+from gear_env._jit import inline_kernel, kernel
 from gear_env.envs.base import GearEnv, GearVectorEnv
 from gear_env.envs.checks import check_number, check_weight
 from gear_env.envs.core import Simulator, compile_update, write_observation
@@ -210,7 +210,7 @@ def _reference(profile, amplitude, k):
     return amplitude * profile[min(k, profile.shape[0] - 1)]
 
 
-@kernel
+@inline_kernel
 def _update_one(
     i, state, params, command, scales, profile, preview, member, steps, record, values, obs, sensed, reward, fresh,
     bad,

@@ -20,7 +20,7 @@ from itertools import product
 
 import numpy as np
 
-from gear_env._jit import kernel, threaded_kernel
+from gear_env._jit import inline_kernel, kernel, threaded_kernel
 from gear_env.envs.checks import check_count, check_flag, check_number, check_options, check_range
 from gear_env.physics import integrate
 
@@ -30,7 +30,7 @@ def compile_update(function):
     return kernel(function), threaded_kernel(function)
 
 
-@kernel
+@inline_kernel
 def write_observation(values, obs, i, low, high):
     """Write ``values`` clipped to ``[low, high]`` into ``obs[i]``; ``False`` (nothing written) if one is not finite.
 

@@ -205,7 +205,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 
 from gear_env import metrics, presets, units
-from gear_env._jit import kernel
+from gear_env._jit import inline_kernel
 from gear_env.envs.base import GearEnv, GearVectorEnv
 from gear_env.envs.checks import check_range, check_weight
 from gear_env.envs.core import Simulator, compile_update, write_observation
@@ -318,7 +318,7 @@ def _update_members(
     return failures
 
 
-@kernel
+@inline_kernel
 def _update_one(
     i,
     state,

@@ -158,7 +158,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 
 from gear_env import presets
-from gear_env._jit import kernel
+from gear_env._jit import inline_kernel
 from gear_env.envs.base import GearEnv, GearVectorEnv
 from gear_env.envs.checks import check_flag, check_weight
 from gear_env.envs.core import Simulator, compile_update, write_observation
@@ -264,7 +264,7 @@ def _update_members(
     return failures
 
 
-@kernel
+@inline_kernel
 def _update_one(
     i, state, params, command, scales, preview, ref_stroke, ref_force, member, steps, record, values, obs, sensed,
     reward, terminated, fresh, bad,

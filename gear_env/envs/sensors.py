@@ -28,7 +28,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from gear_env._jit import kernel
+from gear_env._jit import inline_kernel, kernel
 
 _GAMMA = np.uint64(0x9E3779B97F4A7C15)
 _MIX1 = np.uint64(0xBF58476D1CE4E5B9)
@@ -146,7 +146,7 @@ def standard_normal_pair(key, counter):
     return radius * math.cos(angle), radius * math.sin(angle)
 
 
-@kernel
+@inline_kernel
 def read_sensors(values, i, step, key, bias, history, noise):
     """Turn member ``i``'s true readings ``values`` (scaled) into what its sensors show, in place.
 
