@@ -530,6 +530,14 @@ def test_run_validates_its_arguments_before_ray_starts(no_ray, kwargs, field):
         run(progress=False, **{"landings": 10, **kwargs})
 
 
+@pytest.mark.parametrize("address", [5, b"ray://host:10001", ["local"]])
+def test_an_address_that_is_not_a_string_fails_before_ray_starts(no_ray, address):
+    from baselines.campaign.runner import execute, plan
+
+    with pytest.raises(ValueError, match="address must be None or a Ray address"):
+        execute(plan(landings=10), address, progress=False)
+
+
 def test_an_unknown_controller_fails_before_ray_starts(no_ray):
     from baselines.campaign import run
 

@@ -384,10 +384,13 @@ def execute(campaign: CampaignPlan, address: str | None = None, progress: bool =
     """Run a :func:`plan` on Ray (see :func:`run`).
 
     Raises:
-        ValueError: the plan's ``cpus_per_task`` is more than the cluster's CPUs (no task could ever start).
+        ValueError: ``address`` is not a string (or ``None``); the plan's ``cpus_per_task`` is more than the
+            cluster's CPUs (no task could ever start).
     """
     from tqdm.auto import tqdm
 
+    if address is not None and not isinstance(address, str):
+        raise ValueError(f"address must be None or a Ray address such as 'ray://host:10001', got {address!r}")
     job, blocks = campaign.job, campaign.blocks
     start = time.perf_counter()
     ray, started = _start_ray(address)
