@@ -125,7 +125,7 @@ def valve_flow_of(
     return turbulent * orifice + (1.0 - turbulent) * linear
 
 
-@kernel
+@inline_kernel
 def valve_flow(x, load_pressure, params):
     """Flow into the actuator of the packed parameters' valve law (m³/s); ``x`` already clamped."""
     return valve_flow_of(
@@ -142,7 +142,7 @@ def valve_flow(x, load_pressure, params):
     )
 
 
-@kernel
+@inline_kernel
 def valve_flow_slope(x, load_pressure, params):
     """``|∂q/∂P_L|`` of the valve law (m³/(s·Pa)), for the stiffness estimate."""
     turbulent = params[..., MODEL_TURBULENT]
@@ -181,7 +181,7 @@ def continuity_rates(
     return factor * net / compliance, (1.0 - factor) * net
 
 
-@kernel
+@inline_kernel
 def pressure_flows_in(x, load_pressure, piston_velocity, params, volume):
     """``(Ṗ_L, q, q_relief)``: the load-pressure rate (Pa/s), valve flow and relief flow (m³/s), ``x`` already
     clamped, from continuity ``(V/K_B)·Ṗ_L = q − L_leak·P_L − c_y·ẏ − q_relief`` with the compressed volume
@@ -265,13 +265,16 @@ def actuator_derivatives(state, params, command, out):
     out[..., PRESSURE] = (1.0 - simple) * rate
 
 
-@kernel
+# The stiffness bounds (the Actuator's and the Retraction's) call this chain once per member and step with
+# the parameter row; inlined, the Actuator's serial step at N = 256 took 475-480 ns a member where it took
+# 594-628 as calls (the same arithmetic, bit for bit).
+@inline_kernel
 def hydraulic_rates(x, load_pressure, piston_velocity, params):
     """Decay rates (1/s) of the pressure alone: valve slope and leakage, and the relief valve's cut-off."""
     return hydraulic_rates_in(x, load_pressure, piston_velocity, params, params[..., CHAMBER_VOLUME])
 
 
-@kernel
+@inline_kernel
 def hydraulic_rates_in(x, load_pressure, piston_velocity, params, volume):
     """:func:`hydraulic_rates` with the compressed volume ``V`` (m³) given (see :func:`pressure_flows_in`)."""
     raw_rate, q, relief = pressure_flows_in(x, load_pressure, piston_velocity, params, volume)
