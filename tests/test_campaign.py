@@ -553,6 +553,14 @@ def test_more_cpus_per_task_than_the_cluster_has_is_refused(local_ray):
         run(landings=10, block_size=10, cpus_per_task=4096, progress=False)
 
 
+def test_a_block_larger_than_the_largest_node_is_refused(local_ray):
+    # Allocated lazily, such a block's trajectories would get the task killed when touched, then retried.
+    from baselines.campaign import run
+
+    with pytest.raises(ValueError, match="a block of 10000000 landings records 600 GB of trajectories"):
+        run(landings=10, block_size=10**7, progress=False)
+
+
 def test_the_command_line_refuses_bad_arguments_before_simulating(no_ray, tmp_path, capsys):
     from baselines.campaign.cli import main
 

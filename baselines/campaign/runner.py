@@ -277,6 +277,8 @@ class CampaignPlan:
     blocks: int
     groups: tuple
     max_retries: int
+    #: Bytes of one block's recorded trajectories, what a task holds at once (checked in :func:`execute`).
+    block_memory: int
 
 
 def plan(
@@ -318,13 +320,15 @@ def plan(
     )
     job.design()  # fail here, not in every task, on an unknown controller
     try:
-        gym.make_vec(
+        probe = gym.make_vec(
             job.env, num_envs=1, vectorization_mode="vector_entry_point", **job.ranges, **job.env_kwargs
-        ).close()
+        )
     except TypeError as error:
         raise ValueError(f"env_kwargs {job.env_kwargs!r} are not arguments of {job.env}: {error}") from error
+    block_memory = probe.unwrapped.core.trajectory[:, 0].nbytes * block_size
+    probe.close()
     groups = tuple(tuple(int(b) for b in group) for group in np.array_split(np.arange(blocks), shards))
-    return CampaignPlan(job, landings, blocks, groups, max_retries)
+    return CampaignPlan(job, landings, blocks, groups, max_retries, block_memory)
 
 
 def run(
@@ -352,7 +356,9 @@ def run(
         shards: Ray tasks, each a contiguous run of whole blocks (default: one per block).
         seed: the campaign's seed (non-negative).
         address: a Ray cluster to connect to (default: ``RAY_ADDRESS``, else a local Ray).
-        block_size: landings per block (the unit of simulation; changing it changes the figures).
+        block_size: landings per block (the unit of simulation; changing it changes the figures). A task
+            holds one block's recorded trajectories (about 60 kB a landing for ``DropTest-v0``), which must
+            fit in a node's memory.
         cpus_per_task: the CPUs each task asks Ray for (and numba's threads in it); at most the cluster's.
         max_retries: Ray's retries of a failed task.
         progress: a progress bar over blocks.
@@ -385,7 +391,8 @@ def execute(campaign: CampaignPlan, address: str | None = None, progress: bool =
 
     Raises:
         ValueError: ``address`` is not a string (or ``None``); the plan's ``cpus_per_task`` is more than the
-            cluster's CPUs (no task could ever start).
+            cluster's CPUs (no task could ever start), or a block's recorded trajectories more than the
+            largest node's memory (the task would be killed when it touched them, and retried).
     """
     from tqdm.auto import tqdm
 
@@ -401,6 +408,12 @@ def execute(campaign: CampaignPlan, address: str | None = None, progress: bool =
             raise ValueError(
                 f"cpus_per_task {job.cpus_per_task:g} is more than the cluster's {available:g} CPUs: "
                 "no task could start"
+            )
+        largest = max((node["Resources"].get("memory", 0.0) for node in ray.nodes() if node["Alive"]), default=0.0)
+        if campaign.block_memory > largest:
+            raise ValueError(
+                f"a block of {job.block_size} landings records {campaign.block_memory / 1e9:.3g} GB of trajectories, "
+                f"more than the {largest / 1e9:.3g} GB of Ray memory of the cluster's largest node: lower block_size"
             )
         task = ray.remote(num_cpus=job.cpus_per_task, max_retries=campaign.max_retries, retry_exceptions=True)(
             simulate_shard
