@@ -409,7 +409,11 @@ def execute(campaign: CampaignPlan, address: str | None = None, progress: bool =
                 f"cpus_per_task {job.cpus_per_task:g} is more than the cluster's {available:g} CPUs: "
                 "no task could start"
             )
-        largest = max((node["Resources"].get("memory", 0.0) for node in ray.nodes() if node["Alive"]), default=0.0)
+        # Where no node reports its memory (not a resource Ray guarantees), there is nothing to check against.
+        memories = [
+            node["Resources"]["memory"] for node in ray.nodes() if node["Alive"] and "memory" in node["Resources"]
+        ]
+        largest = max(memories, default=math.inf)
         if campaign.block_memory > largest:
             raise ValueError(
                 f"a block of {job.block_size} landings records {campaign.block_memory / 1e9:.3g} GB of trajectories, "
