@@ -5,7 +5,7 @@ import os
 from pathlib import Path
 
 from baselines.campaign import report
-from baselines.campaign.runner import BLOCK_SIZE, execute, plan
+from baselines.campaign.runner import BLOCK_SIZE, ClusterTooSmall, execute, plan
 
 __all__ = ["main", "parser"]
 
@@ -54,7 +54,10 @@ def main(argv=None) -> int:
         options.error(f"--out {args.out}: {error}")
     if not os.access(out, os.W_OK):
         options.error(f"--out {args.out}: not writable")
-    result = execute(campaign, args.address, progress=not args.quiet)
+    try:
+        result = execute(campaign, args.address, progress=not args.quiet)
+    except ClusterTooSmall as error:
+        options.error(str(error))
     command = report.command_line(
         **scenario, out=args.out, block_size=None if args.block_size == BLOCK_SIZE else args.block_size
     )

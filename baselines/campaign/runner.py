@@ -268,6 +268,10 @@ def _start_ray(address):
     return ray, True
 
 
+class ClusterTooSmall(ValueError):
+    """The cluster cannot run a plan's tasks: raised by :func:`execute` before any task starts."""
+
+
 @dataclass(frozen=True)
 class CampaignPlan:
     """A validated campaign (:func:`plan`): its job, its blocks grouped into shards, and its counts."""
@@ -390,9 +394,10 @@ def execute(campaign: CampaignPlan, address: str | None = None, progress: bool =
     """Run a :func:`plan` on Ray (see :func:`run`).
 
     Raises:
-        ValueError: ``address`` is not a string (or ``None``); the plan's ``cpus_per_task`` is more than the
-            cluster's CPUs (no task could ever start), or a block's recorded trajectories more than the
-            largest node's memory (the task would be killed when it touched them, and retried).
+        ValueError: ``address`` is not a string (or ``None``).
+        ClusterTooSmall: the plan's ``cpus_per_task`` is more than the cluster's CPUs (no task could ever
+            start), or a block's recorded trajectories more than the largest node's memory (the task would be
+            killed when it touched them, and retried).
     """
     from tqdm.auto import tqdm
 
@@ -405,7 +410,7 @@ def execute(campaign: CampaignPlan, address: str | None = None, progress: bool =
     try:
         available = ray.cluster_resources().get("CPU", 0.0)
         if job.cpus_per_task > available:
-            raise ValueError(
+            raise ClusterTooSmall(
                 f"cpus_per_task {job.cpus_per_task:g} is more than the cluster's {available:g} CPUs: "
                 "no task could start"
             )
@@ -415,7 +420,7 @@ def execute(campaign: CampaignPlan, address: str | None = None, progress: bool =
         ]
         largest = max(memories, default=math.inf)
         if campaign.block_memory > largest:
-            raise ValueError(
+            raise ClusterTooSmall(
                 f"a block of {job.block_size} landings records {campaign.block_memory / 1e9:.3g} GB of trajectories, "
                 f"more than the {largest / 1e9:.3g} GB of Ray memory of the cluster's largest node: lower block_size"
             )
