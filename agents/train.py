@@ -55,6 +55,7 @@ from pathlib import Path
 import numpy as np
 
 from agents.policy import ALGOS, AgentPolicy, algo_class, env_id_of, env_name, jsonable
+from gear_env import registry
 from gear_env.envs.checks import check_count
 
 HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
@@ -703,8 +704,6 @@ def checked_setup(config: TrainConfig) -> tuple[dict, Setup, Validation]:
         ValueError: a model keyword the algorithm's constructor does not take (a misspelt hyperparameter), an
             environment keyword the environment does not take, or a validation suite the benchmark does not have.
     """
-    import gymnasium as gym
-
     raw = load_hyperparams(config.env_id, config.algo, config.conf_file)
     raw.update(config.hyperparams or {})
     if config.residual is not None:
@@ -718,12 +717,7 @@ def checked_setup(config: TrainConfig) -> tuple[dict, Setup, Validation]:
         unknown = sorted(set(setup.model_kwargs) - set(parameters))
         if unknown:
             raise ValueError(f"hyperparameter(s) {unknown} are not arguments of {cls.__name__}")
-    try:
-        gym.make_vec(
-            config.env_id, num_envs=1, vectorization_mode="vector_entry_point", **env_arguments(setup.env_kwargs)
-        ).close()
-    except TypeError as error:
-        raise ValueError(f"env_kwargs {setup.env_kwargs!r} are not arguments of {config.env_id}: {error}") from error
+    registry.spec(config.env_id).probe(**env_arguments(setup.env_kwargs)).close()
     eval_suites = None if config.eval_suites is None else list(config.eval_suites)
     validation = Validation(
         config.env_id, setup.env_kwargs, size=config.eval_size, suites=eval_suites, select=config.select

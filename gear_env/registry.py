@@ -83,6 +83,16 @@ class EnvSpec:
         """Steps of a full-length episode of :attr:`default_config` (the registered ``max_episode_steps``)."""
         return self.env_class.Simulator.duration_steps_for(self.default_config)
 
+    def probe(self, **kwargs):
+        """A one-member vector environment made with ``kwargs``, to check them before a long run (close it when
+        done); ``ValueError`` naming them where the environment does not take them."""
+        import gymnasium as gym
+
+        try:
+            return gym.make_vec(self.id, num_envs=1, vectorization_mode="vector_entry_point", **kwargs)
+        except TypeError as error:
+            raise ValueError(f"env_kwargs {kwargs!r} are not arguments of {self.id}: {error}") from error
+
     def observation_scales(self, config=None, **kwargs) -> dict:
         """The environment's fixed sensor calibration, in SI: ``gear_env.envs.<module>.observation_scales``.
 

@@ -77,3 +77,13 @@ def test_every_registered_id_passes_both_checkers(env):
     # Each environment's own tests run the checkers on its randomized scenarios too; this one makes sure a new
     # id cannot be registered without them.
     check_checkers(env.id, {})
+
+
+def test_probe_makes_a_one_member_env_and_names_keywords_the_env_does_not_take():
+    probe = spec("gear_env/DropTest-v1").probe(max_episode_steps=10)
+    try:
+        assert probe.num_envs == 1 and probe.unwrapped.max_episode_steps == 10
+    finally:
+        probe.close()
+    with pytest.raises(ValueError, match=r"env_kwargs \{'bogus': 1\} are not arguments of gear_env/DropTest-v0"):
+        spec("DropTest").probe(bogus=1)

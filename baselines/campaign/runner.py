@@ -323,12 +323,7 @@ def plan(
         env, controller, distribution, seed, block_size, float(cpus_per_task), fail_once, env_kwargs
     )
     job.design()  # fail here, not in every task, on an unknown controller
-    try:
-        probe = gym.make_vec(
-            job.env, num_envs=1, vectorization_mode="vector_entry_point", **job.ranges, **job.env_kwargs
-        )
-    except TypeError as error:
-        raise ValueError(f"env_kwargs {job.env_kwargs!r} are not arguments of {job.env}: {error}") from error
+    probe = registry.spec(job.env).probe(**job.ranges, **job.env_kwargs)
     block_memory = probe.unwrapped.core.trajectory[:, 0].nbytes * block_size
     probe.close()
     groups = tuple(tuple(int(b) for b in group) for group in np.array_split(np.arange(blocks), shards))
