@@ -20,3 +20,8 @@ def test_cache_is_dropped_when_a_kernel_source_changes(tmp_path):
     (tmp_path / "envs" / "model.py").write_text("x = 2\n")  # a callee's file changes
     assert invalidate_stale_cache(tmp_path)
     assert not any(path.exists() for path in cached)
+    for path in cached:
+        path.write_bytes(b"code")
+    (tmp_path / "_jit.py").write_text("error_model = 'numpy'\n")  # how kernels compile: not in numba's key
+    assert invalidate_stale_cache(tmp_path)
+    assert not any(path.exists() for path in cached)

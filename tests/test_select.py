@@ -9,6 +9,9 @@ from gear_env.physics._select import lazy_select, select, zero
 
 @inline_kernel
 def _inverse(x, packed):
+    # The kernels divide by zero into inf (gear_env._jit.ERROR_MODEL): an explicit error shows the branch ran.
+    if np.any(np.asarray(x) == 0.0):
+        raise ZeroDivisionError("the on branch ran")
     return packed[0] / x
 
 
@@ -28,7 +31,7 @@ def _scalar_calls(flag, x, packed):
 
 def test_scalars_run_only_the_branch_taken():
     packed = np.array([2.0])
-    # x = 0 would raise ZeroDivisionError in the compiled ``_inverse``: off, it is never called.
+    # x = 0 raises in ``_inverse``: off, it is never called.
     assert _scalar_calls(0.0, 0.0, packed) == (0.0, -0.0, -0.0)
     assert _scalar_calls(1.0, 4.0, packed) == (0.5, 0.5, 4.0)
     with pytest.raises(ZeroDivisionError):
