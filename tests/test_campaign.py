@@ -564,11 +564,13 @@ def test_a_block_larger_than_the_largest_node_is_refused(local_ray):
 def test_the_command_line_refuses_a_cluster_too_small_as_a_usage_error(local_ray, tmp_path, capsys):
     from baselines.campaign.cli import main
 
-    argv = ["--landings", "4", "--block-size", "4", "--cpus-per-task", "4096", "--out", str(tmp_path), "--quiet"]
+    out = tmp_path / "new" / "campaign"
+    argv = ["--landings", "4", "--block-size", "4", "--cpus-per-task", "4096", "--out", str(out), "--quiet"]
     with pytest.raises(SystemExit) as exit_info:
         main(argv)
     assert exit_info.value.code == 2
     assert "cpus_per_task 4096 is more than the cluster's" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []  # the directories it made for --out are gone again
 
 
 def test_the_command_line_refuses_bad_arguments_before_simulating(no_ray, tmp_path, capsys):

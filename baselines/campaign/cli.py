@@ -48,6 +48,8 @@ def main(argv=None) -> int:
     except (ValueError, KeyError) as error:
         options.error(error.args[0] if error.args else str(error))
     out = Path(args.out)
+    # The directories this run makes, so that a refusal by the cluster leaves none of them behind.
+    created = [path for path in (out, *out.parents) if not path.exists()]
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as error:
@@ -57,6 +59,11 @@ def main(argv=None) -> int:
     try:
         result = execute(campaign, args.address, progress=not args.quiet)
     except ClusterTooSmall as error:
+        for path in created:  # innermost first; rmdir leaves a directory something else has written to
+            try:
+                path.rmdir()
+            except OSError:
+                break
         options.error(str(error))
     command = report.command_line(
         **scenario, out=args.out, block_size=None if args.block_size == BLOCK_SIZE else args.block_size
