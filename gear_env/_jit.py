@@ -63,7 +63,8 @@ invalidate_stale_cache()
 #: in the integrator's inner loop cost more than the arithmetic: in a compiled loop over 4,096 members the
 #: DropTest-v0 derivative took 69 ns a call, 31 ns with this model, and its stiffness bound 57 against 12, the
 #: same bits (a non-zero divisor divides exactly as before).  The parameters are validated where they are made,
-#: so no valid plant divides by zero; a non-finite state is what every caller already checks and reports.
+#: so no valid plant divides by zero; a non-finite state is what every caller already checks and reports.  A
+#: kernel called on scalars now divides as it does on arrays.
 ERROR_MODEL = "numpy"
 
 kernel = numba.njit(cache=True, nogil=True, error_model=ERROR_MODEL)
