@@ -1,6 +1,9 @@
-"""The kernels' machine code is dropped when any kernel source changes (numba checks only a function's own file)."""
+"""How the kernels compile: their machine code is dropped when a kernel source or the compile options change (numba
+checks only a function's own file), and a division by zero follows IEEE 754."""
 
-from gear_env._jit import invalidate_stale_cache
+import math
+
+from gear_env._jit import invalidate_stale_cache, kernel
 
 
 def test_cache_is_dropped_when_a_kernel_source_changes(tmp_path):
@@ -25,3 +28,16 @@ def test_cache_is_dropped_when_a_kernel_source_changes(tmp_path):
     (tmp_path / "_jit.py").write_text("error_model = 'numpy'\n")  # how kernels compile: not in numba's key
     assert invalidate_stale_cache(tmp_path)
     assert not any(path.exists() for path in cached)
+
+
+@kernel
+def _ratio(a, b):
+    return a / b
+
+
+def test_kernels_divide_by_zero_as_ieee_754_does():
+    # gear_env._jit.ERROR_MODEL: no ZeroDivisionError check at each division (half the drop derivative's time).
+    assert _ratio(1.0, 0.0) == math.inf
+    assert _ratio(-1.0, 0.0) == -math.inf
+    assert math.isnan(_ratio(0.0, 0.0))
+    assert _ratio(1.0, 3.0) == 1.0 / 3.0
