@@ -37,7 +37,9 @@ def invalidate_stale_cache(root: Path = PACKAGE_ROOT) -> bool:
     """
     sources = sorted(path for package in KERNEL_PACKAGES for path in (root / package).glob("*.py"))
     # This file too: numba's cache key holds the bytecode and the signature, not the compile options below.
-    sources += [path for path in (root / COMPILE_OPTIONS_FILE,) if path.exists()]
+    options = root / COMPILE_OPTIONS_FILE
+    if options.exists():
+        sources.append(options)
     digest = hashlib.sha256(b"".join(path.name.encode() + path.read_bytes() for path in sources)).hexdigest()
     stamp = root / "__pycache__" / "kernel-sources.sha256"
     try:
@@ -59,12 +61,12 @@ def invalidate_stale_cache(root: Path = PACKAGE_ROOT) -> bool:
 invalidate_stale_cache()
 
 #: How a division by zero behaves in a kernel: IEEE 754 (``±inf`` or NaN, as NumPy's arrays do), not Python's
-#: ``ZeroDivisionError``.  Python's model tests every divisor and keeps an exception exit at each division, which
-#: in the integrator's inner loop cost more than the arithmetic: in a compiled loop over 4,096 members the
-#: DropTest-v0 derivative took 69 ns a call, 31 ns with this model, and its stiffness bound 57 against 12, the
-#: same bits (a non-zero divisor divides exactly as before).  The parameters are validated where they are made,
-#: so no valid plant divides by zero; a non-finite state is what every caller already checks and reports.  A
-#: kernel called on scalars now divides as it does on arrays.
+#: ``ZeroDivisionError``.  Python's model tests every divisor and keeps an exception exit at each division: in a
+#: compiled loop over 4,096 members the DropTest-v0 derivative took 69 ns a call, 31 ns with this model, and its
+#: stiffness bound 57 against 12; the integrator's serial step, whose RK4 stages wait on one another, 15-30 %
+#: less.  The same bits: a non-zero divisor divides exactly as before.  The parameters are validated where they
+#: are made, so no valid plant divides by zero; a non-finite state is what every caller already checks and
+#: reports.  A kernel called on scalars now divides as it does on arrays.
 ERROR_MODEL = "numpy"
 
 kernel = numba.njit(cache=True, nogil=True, error_model=ERROR_MODEL)
