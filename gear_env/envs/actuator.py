@@ -19,7 +19,7 @@ amplitude at ``t = 0⁺``.
 paper's "more complex" model) or ``"turbulent"`` (orifice valve law).  Physics
 and integration are the package's own
 (:func:`gear_env.physics.actuator.actuator_derivatives`,
-:func:`gear_env.physics.integrate.advance`): the environment with the half-sine
+:func:`gear_env.physics.integrate.advance_member`): the environment with the half-sine
 input held at its step averages reproduces :func:`gear_env.simulate.actuator_test`.
 
 :class:`ActuatorSimulator` is the batched core; :class:`ActuatorEnv` is one
@@ -137,7 +137,7 @@ from gear_env import presets
 from gear_env._jit import inline_kernel, kernel
 from gear_env.envs.base import GearEnv, GearVectorEnv
 from gear_env.envs.checks import check_number, check_weight
-from gear_env.envs.core import Simulator, compile_update, write_observation
+from gear_env.envs.core import Simulator, compile_step, write_observation
 from gear_env.envs.rendering import Canvas, load_colour
 from gear_env.params.actuator import ACTUATOR_MODELS, ActuatorTestConfig
 from gear_env.physics import actuator as ac
@@ -187,20 +187,31 @@ class ActuatorEpisode:
             raise ValueError(f"amplitude must be a finite positive length (m), got {self.amplitude!r}")
 
 
-def _update_members(
-    state, params, command, scales, profile, preview, member, steps, record, values, obs, sensed, reward, active,
-    fresh, bad,
+def _step_members(
+    state, params, command, dt, max_substep, scales, profile, preview, member, steps, record, values, obs, sensed,
+    reward, active, fresh, bad,
 ):  # fmt: skip
-    """Sense and reward the active members after a step (or a reset, ``fresh``); count failures."""
+    """Advance the active members one step ``dt`` (:func:`gear_env.physics.integrate.advance_member`), then sense
+    and reward them (with ``fresh``, a reset, only the latter); count failures."""
+    n = state.shape[0]
+    chunks = min(n, integrate.PARALLEL_CHUNKS)
     failures = 0
-    for i in numba.prange(state.shape[0]):
-        if active[i]:
+    # Chunks so that each thread allocates its RK4 scratch once, not once per member.
+    for chunk in numba.prange(chunks):
+        scratch = integrate.rk4_scratch(state.shape[1])
+        for i in range(chunk * n // chunks, (chunk + 1) * n // chunks):
+            if not active[i]:
+                bad[i] = False
+                continue
+            if not fresh:
+                integrate.advance_member(
+                    ac.actuator_derivatives, ac.actuator_stiffness_rate, state[i], params[i], command[i], dt,
+                    max_substep, scratch,
+                )  # fmt: skip
             failures += _update_one(
                 i, state, params, command, scales, profile, preview, member, steps, record, values, obs, sensed,
                 reward, fresh, bad,
             )  # fmt: skip
-        else:
-            bad[i] = False
     return failures
 
 
@@ -269,7 +280,7 @@ def _update_one(
     return 0
 
 
-_update_serial, _update_threaded = compile_update(_update_members)
+_step_serial, _step_threaded = compile_step(_step_members)
 
 
 def reference_profile(config: ActuatorTestConfig, reference: str) -> np.ndarray:
@@ -322,12 +333,7 @@ class ActuatorSimulator(Simulator):
         actuator_model, reference, amplitude, amplitude_range, action_rate_penalty: see the module docs.
     """
 
-    NAME, DEFAULT_CONFIG, MODEL, STATE = (
-        "actuator test",
-        presets.PAPER_ACTUATOR_TEST,
-        integrate.ACTUATOR,
-        ac.ACTUATOR_STATE,
-    )
+    NAME, DEFAULT_CONFIG, STATE = "actuator test", presets.PAPER_ACTUATOR_TEST, ac.ACTUATOR_STATE
     KNOBS, KNOB_RANGES, INFO_KEYS, RECORD, OBS_LOW, OBS_HIGH = KNOBS, KNOB_RANGES, INFO_KEYS, RECORD, OBS_LOW, OBS_HIGH
 
     def __init__(
@@ -397,11 +403,13 @@ class ActuatorSimulator(Simulator):
         self.member[i, _AMPLITUDE] = episode.amplitude
 
     def _kernel(self, threaded, mask, fresh):
-        update = _update_threaded if threaded else _update_serial
-        return update(
+        step = _step_threaded if threaded else _step_serial
+        return step(
             self.state,
             self.params,
             self.command,
+            self.dt,
+            self.max_substep,
             self.scales,
             self.profile,
             self.preview,

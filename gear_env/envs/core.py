@@ -4,14 +4,14 @@ Each environment is three classes over one batched core, as
 :mod:`gear_env.envs.drop_test` set out:
 
 * a :class:`Simulator` subclass, the one place wiring physics, reward,
-  observation and termination for ``N`` members (a compiled per-member
-  update kernel, scenario knobs, recorded trajectories for the metrics);
+  observation and termination for ``N`` members (a compiled step kernel that
+  integrates and updates each member, scenario knobs, recorded trajectories for the metrics);
 * a :class:`~gear_env.envs.base.GearEnv` subclass (``gymnasium.Env``), the core with one member;
 * a :class:`~gear_env.envs.base.GearVectorEnv` subclass (``gymnasium.vector.VectorEnv``), the core
-  with ``num_envs`` members stepped by one batched integrator call.
+  with ``num_envs`` members stepped by one compiled call.
 
 This module holds what does not depend on the physics in the core: stepping
-and recording, scenario draws, and the kernels' :func:`compile_update` and
+and recording, scenario draws, and the kernels' :func:`compile_step` and
 :func:`write_observation`.
 """
 
@@ -25,8 +25,9 @@ from gear_env.envs.checks import check_count, check_flag, check_number, check_op
 from gear_env.physics import integrate
 
 
-def compile_update(function):
-    """``(serial, threaded)`` compilations of a per-batch update, as the integrator: threads for large batches."""
+def compile_step(function):
+    """``(serial, threaded)`` compilations of an environment's step kernel, as the integrator's: threads for
+    large batches."""
     return kernel(function), threaded_kernel(function)
 
 
@@ -66,8 +67,6 @@ class Simulator:
     NAME = "simulation"
     #: The config the environments use when given none.
     DEFAULT_CONFIG = None
-    #: The integrator's model id.
-    MODEL = -1
     #: Names of the state columns, for the non-finite-state error.
     STATE = ()
     #: Scenario knobs ``reset(options=...)`` may pin, and the constructor keyword of each one's range.
@@ -134,7 +133,8 @@ class Simulator:
         raise NotImplementedError
 
     def _kernel(self, threaded: bool, mask: np.ndarray, fresh: bool) -> int:
-        """Run the compiled update of the masked members; return how many have a non-finite state."""
+        """Run the compiled step of the masked members: advance each one time step, unless ``fresh`` (a reset),
+        then sense, reward and terminate it; return how many have a non-finite state."""
         raise NotImplementedError
 
     def _episode_metrics(self, i: int, time: np.ndarray, series: np.ndarray) -> dict:
@@ -200,7 +200,7 @@ class Simulator:
                 self.params[i] = self._nominal_params if episode is self.nominal else self.pack(episode)
                 self.configs[i] = episode
             self._start(i, episode)
-        self._update(mask, fresh=True)
+        self._run_kernel(mask, fresh=True)
 
     def set_command(self, actions: np.ndarray, mask: np.ndarray | None = None) -> None:
         """Map actions ``(N,)`` in ``[-1, 1]`` (clipped) to held inputs; raise on NaN/inf before any change."""
@@ -221,21 +221,21 @@ class Simulator:
 
     def step(self, mask: np.ndarray | None = None) -> None:
         """Advance the masked members (all by default) one time step with the held commands."""
-        advance = integrate.advance_threaded if self._threaded else integrate.advance_serial
         if mask is None:
             mask = self.all_members
             top = self.steps[0] if self.num_members == 1 else self.steps.max()
         else:
             # Only the stepped members record: an ended one about to restart must not double the buffer.
             top = self.steps.max(where=mask, initial=0)
-        advance(self.MODEL, self.state, self.params, self.command, self.dt, self.max_substep, mask)
         if self.record and top + 1 >= self.trajectory.shape[0]:
             grown = np.zeros((2 * self.trajectory.shape[0],) + self.trajectory.shape[1:])
             grown[: self.trajectory.shape[0]] = self.trajectory
             self.trajectory = grown
-        self._update(mask, fresh=False)
+        self._run_kernel(mask, fresh=False)
 
-    def _update(self, mask, fresh):
+    def _run_kernel(self, mask, fresh):
+        # One compiled call a step, the integration and the update in one member loop: one parallel region
+        # (each costs the threads' wake-up, 90-210 us passive) and one dispatch of the arrays, not two.
         if self._kernel(self._threaded, mask, fresh):
             bad = int(np.flatnonzero(self._bad)[0])
             named = ", ".join(f"{k}={v!r}" for k, v in zip(self.STATE, self.state[bad].tolist(), strict=True))

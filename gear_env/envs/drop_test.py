@@ -14,7 +14,7 @@ peaks at about 2.96 W, the physical floor (:func:`gear_env.metrics.ideal_peak_fo
 is about 2.03 W.
 
 Physics, integration and figures of merit are the package's own
-(:func:`gear_env.physics.drop.drop_forces`, :func:`gear_env.physics.integrate.advance`,
+(:func:`gear_env.physics.drop.drop_forces`, :func:`gear_env.physics.integrate.advance_member`,
 :func:`gear_env.metrics.drop_metrics`): a constant action given in float64 reproduces
 :func:`gear_env.simulate.drop_test` with the same fixed orifice exactly (a float32 action is the float32
 nearest it: the orifice area moves by a part in 10⁸).
@@ -208,7 +208,7 @@ from gear_env import metrics, presets, units
 from gear_env._jit import inline_kernel
 from gear_env.envs.base import GearEnv, GearVectorEnv
 from gear_env.envs.checks import check_range, check_weight
-from gear_env.envs.core import Simulator, compile_update, write_observation
+from gear_env.envs.core import Simulator, compile_step, write_observation
 from gear_env.envs.rendering import Canvas, load_colour
 from gear_env.envs.sensors import SensorBank, SensorModel, read_sensors
 from gear_env.params.drop import DropTestConfig
@@ -256,10 +256,12 @@ _CONTACT, _RISING, _COMPRESSED, _BOTTOMED, _BOUNCED, _SETTLED_FOR = range(6)
 _V_SCALE, _P_SCALE, _W_SCALE, _G, _BAND, _HOLD, _BOTTOM_PENALTY, _BOUNCE_PENALTY, _DT = range(9)
 
 
-def _update_members(
+def _step_members(
     state,
     params,
     command,
+    dt,
+    max_substep,
     scales,
     member,
     flags,
@@ -276,7 +278,8 @@ def _update_members(
     high,
     sensors,
 ):
-    """Sense, reward and terminate the active members after a step (or a reset, ``fresh``).
+    """Advance the active members one step ``dt`` (:func:`gear_env.physics.integrate.advance_member`), then
+    sense, reward and terminate them; with ``fresh`` (a reset) only the latter, at their start.
 
     Marks ``bad[i]`` where the state (checked before anything is written) or an
     observation is not finite; returns the number of such members.  ``low``,
@@ -287,12 +290,16 @@ def _update_members(
     and fore-aft series) are written where the arrays have them.
     """
     n = state.shape[0]
-    chunks = min(n, 64)
+    chunks = min(n, integrate.PARALLEL_CHUNKS)
     failures = 0
     # Chunks so that each thread allocates its scratch once, not once per member.
     for chunk in numba.prange(chunks):
         values = np.empty(obs.shape[1])
+        scratch = integrate.rk4_scratch(state.shape[1])
         for i in range(chunk * n // chunks, (chunk + 1) * n // chunks):
+            if active[i] and not fresh:
+                y, p, u = state[i], params[i], command[i]
+                integrate.advance_member(dp.drop_derivatives, dp.drop_stiffness_rate, y, p, u, dt, max_substep, scratch)
             failures += _update_one(
                 i,
                 state,
@@ -440,7 +447,7 @@ def _update_one(
     return 0
 
 
-_update_serial, _update_threaded = compile_update(_update_members)
+_step_serial, _step_threaded = compile_step(_step_members)
 
 
 #: Where each scenario knob lives in the config: ``(group, field)``.
@@ -504,7 +511,7 @@ class DropTestSimulator(Simulator):
         bottoming_penalty, bounce_penalty: one-time reward penalties.
     """
 
-    NAME, DEFAULT_CONFIG, MODEL, STATE = "drop test", presets.F15_DROP_TEST, integrate.DROP_TEST, dp.DROP_STATE
+    NAME, DEFAULT_CONFIG, STATE = "drop test", presets.F15_DROP_TEST, dp.DROP_STATE
     KNOBS, KNOB_RANGES, INFO_KEYS, RECORD, OBS_LOW, OBS_HIGH = KNOBS, KNOB_RANGES, INFO_KEYS, RECORD, OBS_LOW, OBS_HIGH
     # float64 copies for the kernel.
     _low, _high = OBS_LOW.astype(np.float64), OBS_HIGH.astype(np.float64)
@@ -583,11 +590,13 @@ class DropTestSimulator(Simulator):
         self.member[i, _TARGET] = (1.0 - config.drop.lift_ratio) * config.drop.weight
 
     def _kernel(self, threaded, mask, fresh):
-        update = _update_threaded if threaded else _update_serial
-        return update(
+        step = _step_threaded if threaded else _step_serial
+        return step(
             self.state,
             self.params,
             self.command,
+            self.dt,
+            self.max_substep,
             self.scales,
             self.member,
             self.flags,

@@ -18,7 +18,7 @@ actuator load down.  Full input (``x = 1``) reaches the up-lock of the preset in
 
 Physics and integration are the package's own
 (:func:`gear_env.physics.retraction.retraction_derivatives`,
-:func:`gear_env.physics.integrate.advance`): the environment with the same
+:func:`gear_env.physics.integrate.advance_member`): the environment with the same
 inputs reproduces :func:`gear_env.simulate.retraction` (mode ``"actuator"``).
 
 :class:`RetractionSimulator` is the batched core (state, reward, observation,
@@ -161,7 +161,7 @@ from gear_env import presets
 from gear_env._jit import inline_kernel
 from gear_env.envs.base import GearEnv, GearVectorEnv
 from gear_env.envs.checks import check_flag, check_weight
-from gear_env.envs.core import Simulator, compile_update, write_observation
+from gear_env.envs.core import Simulator, compile_step, write_observation
 from gear_env.envs.rendering import Canvas, load_colour
 from gear_env.metrics import retraction_metrics
 from gear_env.params.retraction import RetractionConfig
@@ -247,20 +247,31 @@ SETTLE_TIME = 0.1
 SETTLE_RATE = 0.0015
 
 
-def _update_members(
-    state, params, command, scales, preview, ref_stroke, ref_force, member, steps, record, values, obs, sensed,
-    reward, terminated, active, fresh, bad,
+def _step_members(
+    state, params, command, dt, max_substep, scales, preview, ref_stroke, ref_force, member, steps, record, values,
+    obs, sensed, reward, terminated, active, fresh, bad,
 ):  # fmt: skip
-    """Sense, reward and terminate the active members after a step (or a reset, ``fresh``); count failures."""
+    """Advance the active members one step ``dt`` (:func:`gear_env.physics.integrate.advance_member`), then sense,
+    reward and terminate them (with ``fresh``, a reset, only the latter); count failures."""
+    n = state.shape[0]
+    chunks = min(n, integrate.PARALLEL_CHUNKS)
     failures = 0
-    for i in numba.prange(state.shape[0]):
-        if active[i]:
+    # Chunks so that each thread allocates its RK4 scratch once, not once per member.
+    for chunk in numba.prange(chunks):
+        scratch = integrate.rk4_scratch(state.shape[1])
+        for i in range(chunk * n // chunks, (chunk + 1) * n // chunks):
+            if not active[i]:
+                bad[i] = False
+                continue
+            if not fresh:
+                integrate.advance_member(
+                    rt.retraction_derivatives, rt.retraction_stiffness_rate, state[i], params[i], command[i], dt,
+                    max_substep, scratch,
+                )  # fmt: skip
             failures += _update_one(
                 i, state, params, command, scales, preview, ref_stroke, ref_force, member, steps, record, values,
                 obs, sensed, reward, terminated, fresh, bad,
             )  # fmt: skip
-        else:
-            bad[i] = False
     return failures
 
 
@@ -360,7 +371,7 @@ def _update_one(
     return 0
 
 
-_update_serial, _update_threaded = compile_update(_update_members)
+_step_serial, _step_threaded = compile_step(_step_members)
 
 
 def _path(config: RetractionConfig):
@@ -420,7 +431,7 @@ class RetractionSimulator(Simulator):
         tracking_weight, peak_penalty, peak_limit, uplock_bonus: the reward (module docs).
     """
 
-    NAME, DEFAULT_CONFIG, MODEL, STATE = "retraction", presets.F15_RETRACTION, integrate.RETRACTION, rt.RETRACTION_STATE
+    NAME, DEFAULT_CONFIG, STATE = "retraction", presets.F15_RETRACTION, rt.RETRACTION_STATE
     KNOBS, KNOB_RANGES, INFO_KEYS, RECORD, OBS_LOW, OBS_HIGH = KNOBS, KNOB_RANGES, INFO_KEYS, RECORD, OBS_LOW, OBS_HIGH
     #: The up-lock hook's torque limit (N·m) of the metrics' ``lock_overload``; ``None``: the config's (v0 records no
     #: hook torque).
@@ -539,11 +550,13 @@ class RetractionSimulator(Simulator):
         self.command[i, 0] = 0.0
 
     def _kernel(self, threaded, mask, fresh):
-        update = _update_threaded if threaded else _update_serial
-        return update(
+        step = _step_threaded if threaded else _step_serial
+        return step(
             self.state,
             self.params,
             self.command,
+            self.dt,
+            self.max_substep,
             self.scales,
             self.preview,
             self.ref_stroke,
