@@ -19,7 +19,7 @@ amplitude at ``t = 0⁺``.
 paper's "more complex" model) or ``"turbulent"`` (orifice valve law).  Physics
 and integration are the package's own
 (:func:`gear_env.physics.actuator.actuator_derivatives`,
-:func:`gear_env.physics.integrate.advance_member`): the environment with the half-sine
+:func:`gear_env.physics.integrate.advance_members`): the environment with the half-sine
 input held at its step averages reproduces :func:`gear_env.simulate.actuator_test`.
 
 :class:`ActuatorSimulator` is the batched core; :class:`ActuatorEnv` is one
@@ -191,23 +191,31 @@ def _step_members(
     state, params, command, dt, max_substep, scales, profile, preview, member, steps, record, values, obs, sensed,
     reward, active, fresh, bad,
 ):  # fmt: skip
-    """Advance the active members one step ``dt`` (:func:`gear_env.physics.integrate.advance_member`), then sense
+    """Advance the active members one step ``dt`` (:func:`gear_env.physics.integrate.advance_members`), then sense
     and reward them (with ``fresh``, a reset, only the latter); count failures."""
     n = state.shape[0]
     chunks = min(n, integrate.PARALLEL_CHUNKS)
     failures = 0
-    # Chunks so that each thread allocates its RK4 scratch once, not once per member.
+    # Each chunk's members are advanced, then updated, in one parallel region (see the drop test's).
     for chunk in numba.prange(chunks):
-        scratch = integrate.rk4_scratch(state.shape[1])
-        for i in range(chunk * n // chunks, (chunk + 1) * n // chunks):
+        start, stop = chunk * n // chunks, (chunk + 1) * n // chunks
+        if not fresh:
+            integrate.advance_members(
+                ac.actuator_derivatives,
+                ac.actuator_stiffness_rate,
+                state,
+                params,
+                command,
+                dt,
+                max_substep,
+                active,
+                start,
+                stop,
+            )
+        for i in range(start, stop):
             if not active[i]:
                 bad[i] = False
                 continue
-            if not fresh:
-                integrate.advance_member(
-                    ac.actuator_derivatives, ac.actuator_stiffness_rate, state[i], params[i], command[i], dt,
-                    max_substep, scratch,
-                )  # fmt: skip
             failures += _update_one(
                 i, state, params, command, scales, profile, preview, member, steps, record, values, obs, sensed,
                 reward, fresh, bad,

@@ -14,7 +14,7 @@ peaks at about 2.96 W, the physical floor (:func:`gear_env.metrics.ideal_peak_fo
 is about 2.03 W.
 
 Physics, integration and figures of merit are the package's own
-(:func:`gear_env.physics.drop.drop_forces`, :func:`gear_env.physics.integrate.advance_member`,
+(:func:`gear_env.physics.drop.drop_forces`, :func:`gear_env.physics.integrate.advance_members`,
 :func:`gear_env.metrics.drop_metrics`): a constant action given in float64 reproduces
 :func:`gear_env.simulate.drop_test` with the same fixed orifice exactly (a float32 action is the float32
 nearest it: the orifice area moves by a part in 10⁸).
@@ -278,7 +278,7 @@ def _step_members(
     high,
     sensors,
 ):
-    """Advance the active members one step ``dt`` (:func:`gear_env.physics.integrate.advance_member`), then
+    """Advance the active members one step ``dt`` (:func:`gear_env.physics.integrate.advance_members`), then
     sense, reward and terminate them; with ``fresh`` (a reset) only the latter, at their start.
 
     Marks ``bad[i]`` where the state (checked before anything is written) or an
@@ -292,14 +292,17 @@ def _step_members(
     n = state.shape[0]
     chunks = min(n, integrate.PARALLEL_CHUNKS)
     failures = 0
-    # Chunks so that each thread allocates its scratch once, not once per member.
+    # Each chunk's members are advanced, then updated, in one parallel region: one loop each, as tight as two
+    # kernels' (one loop doing both ran 5-10 % slower a member), the chunk's rows still in cache.
     for chunk in numba.prange(chunks):
+        start, stop = chunk * n // chunks, (chunk + 1) * n // chunks
+        if not fresh:
+            integrate.advance_members(
+                dp.drop_derivatives, dp.drop_stiffness_rate, state, params, command, dt, max_substep, active, start,
+                stop,
+            )  # fmt: skip
         values = np.empty(obs.shape[1])
-        scratch = integrate.rk4_scratch(state.shape[1])
-        for i in range(chunk * n // chunks, (chunk + 1) * n // chunks):
-            if active[i] and not fresh:
-                y, p, u = state[i], params[i], command[i]
-                integrate.advance_member(dp.drop_derivatives, dp.drop_stiffness_rate, y, p, u, dt, max_substep, scratch)
+        for i in range(start, stop):
             failures += _update_one(
                 i,
                 state,

@@ -18,7 +18,7 @@ actuator load down.  Full input (``x = 1``) reaches the up-lock of the preset in
 
 Physics and integration are the package's own
 (:func:`gear_env.physics.retraction.retraction_derivatives`,
-:func:`gear_env.physics.integrate.advance_member`): the environment with the same
+:func:`gear_env.physics.integrate.advance_members`): the environment with the same
 inputs reproduces :func:`gear_env.simulate.retraction` (mode ``"actuator"``).
 
 :class:`RetractionSimulator` is the batched core (state, reward, observation,
@@ -251,23 +251,31 @@ def _step_members(
     state, params, command, dt, max_substep, scales, preview, ref_stroke, ref_force, member, steps, record, values,
     obs, sensed, reward, terminated, active, fresh, bad,
 ):  # fmt: skip
-    """Advance the active members one step ``dt`` (:func:`gear_env.physics.integrate.advance_member`), then sense,
+    """Advance the active members one step ``dt`` (:func:`gear_env.physics.integrate.advance_members`), then sense,
     reward and terminate them (with ``fresh``, a reset, only the latter); count failures."""
     n = state.shape[0]
     chunks = min(n, integrate.PARALLEL_CHUNKS)
     failures = 0
-    # Chunks so that each thread allocates its RK4 scratch once, not once per member.
+    # Each chunk's members are advanced, then updated, in one parallel region (see the drop test's).
     for chunk in numba.prange(chunks):
-        scratch = integrate.rk4_scratch(state.shape[1])
-        for i in range(chunk * n // chunks, (chunk + 1) * n // chunks):
+        start, stop = chunk * n // chunks, (chunk + 1) * n // chunks
+        if not fresh:
+            integrate.advance_members(
+                rt.retraction_derivatives,
+                rt.retraction_stiffness_rate,
+                state,
+                params,
+                command,
+                dt,
+                max_substep,
+                active,
+                start,
+                stop,
+            )
+        for i in range(start, stop):
             if not active[i]:
                 bad[i] = False
                 continue
-            if not fresh:
-                integrate.advance_member(
-                    rt.retraction_derivatives, rt.retraction_stiffness_rate, state[i], params[i], command[i], dt,
-                    max_substep, scratch,
-                )  # fmt: skip
             failures += _update_one(
                 i, state, params, command, scales, preview, ref_stroke, ref_force, member, steps, record, values,
                 obs, sensed, reward, terminated, fresh, bad,

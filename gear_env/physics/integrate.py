@@ -78,43 +78,46 @@ def _substeps_for_rate(rate, dt, max_substep):
 
 
 @inline_kernel
-def rk4_scratch(size):
-    """The work rows of :func:`advance_member` (the four RK4 slopes and a stage state) for states of ``size``:
-    allocated once per chunk of members, not once per member."""
-    return np.empty(size), np.empty(size), np.empty(size), np.empty(size), np.empty(size)
+def advance_members(derivatives, stiffness_rate, state, params, command, dt, max_substep, active, start, stop):
+    """Advance the active members ``start`` to ``stop - 1`` of a batch by ``dt`` in place with one model's
+    functions; return the most sub-steps any of them took (0 if none).  A member whose sub-step rule gives none
+    (:data:`MAX_SUBSTEPS`) is set to NaN.
 
-
-@inline_kernel
-def advance_member(derivatives, stiffness_rate, y, p, u, dt, max_substep, scratch):
-    """Advance one member's state row ``y`` by ``dt`` in place with the model's functions; return its number
-    of sub-steps, 0 where the sub-step rule gives none (``y`` is then NaN).
-
-    The member step of :func:`_advance` and of the environments' step kernels, which call it in their own
-    member loop so that a step is one compiled call (one parallel region) rather than two.
-    ``scratch``: :func:`rk4_scratch` of ``y``'s size.
+    The member loop of :func:`_advance` over each chunk of a batch, and of the environments' step kernels, which
+    run it and their update over the same chunk in one parallel region, so that a step is one compiled call
+    rather than two.  The RK4 scratch is allocated once per call, not once per member.
     """
-    n = _substeps_for_rate(stiffness_rate(y, p, u), dt, max_substep)
-    if n == 0:
-        y[:] = np.nan
-        return 0
-    k1, k2, k3, k4, tmp = scratch
-    _rk4_substeps(derivatives, y, p, u, dt / n, n, k1, k2, k3, k4, tmp)
-    return n
+    size = state.shape[1]
+    k1 = np.empty(size)
+    k2 = np.empty(size)
+    k3 = np.empty(size)
+    k4 = np.empty(size)
+    tmp = np.empty(size)
+    most = 0
+    for i in range(start, stop):
+        if not active[i]:
+            continue
+        y, p, u = state[i], params[i], command[i]
+        n = _substeps_for_rate(stiffness_rate(y, p, u), dt, max_substep)
+        if n == 0:
+            y[:] = np.nan
+            continue
+        _rk4_substeps(derivatives, y, p, u, dt / n, n, k1, k2, k3, k4, tmp)
+        most = max(most, n)
+    return most
 
 
 @inline_kernel
 def _advance_model(derivatives, stiffness_rate, state, params, command, dt, max_substep, active):
     """:func:`_advance` with one model's functions, inlined into the member loop."""
-    members, size = state.shape
+    members = state.shape[0]
     chunks = min(members, PARALLEL_CHUNKS)
     most = np.zeros(chunks, dtype=np.int64)
     for chunk in numba.prange(chunks):
-        scratch = rk4_scratch(size)
-        for i in range(chunk * members // chunks, (chunk + 1) * members // chunks):
-            if active[i]:
-                y, p, u = state[i], params[i], command[i]
-                n = advance_member(derivatives, stiffness_rate, y, p, u, dt, max_substep, scratch)
-                most[chunk] = max(most[chunk], n)
+        start, stop = chunk * members // chunks, (chunk + 1) * members // chunks
+        most[chunk] = advance_members(
+            derivatives, stiffness_rate, state, params, command, dt, max_substep, active, start, stop
+        )
     return most.max()
 
 
