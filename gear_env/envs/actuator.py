@@ -201,17 +201,9 @@ def _step_members(
         start, stop = chunk * n // chunks, (chunk + 1) * n // chunks
         if not fresh:
             integrate.advance_members(
-                ac.actuator_derivatives,
-                ac.actuator_stiffness_rate,
-                state,
-                params,
-                command,
-                dt,
-                max_substep,
-                active,
-                start,
-                stop,
-            )
+                ac.actuator_derivatives, ac.actuator_stiffness_rate, state, params, command, dt, max_substep, active,
+                start, stop,
+            )  # fmt: skip
         for i in range(start, stop):
             if not active[i]:
                 bad[i] = False

@@ -293,7 +293,7 @@ def _step_members(
     chunks = min(n, integrate.PARALLEL_CHUNKS)
     failures = 0
     # Each chunk's members are advanced, then updated, in one parallel region: one loop each, as tight as two
-    # kernels' (one loop doing both ran 5-10 % slower a member), the chunk's rows still in cache.
+    # kernels' (one loop doing both ran 4-19 % slower a member), the chunk's rows still in cache.
     for chunk in numba.prange(chunks):
         start, stop = chunk * n // chunks, (chunk + 1) * n // chunks
         if not fresh:
