@@ -234,7 +234,7 @@ class Simulator:
         self._run_kernel(mask, fresh=False)
 
     def _run_kernel(self, mask, fresh):
-        # One compiled call a step, the integration and the update in one member loop: one parallel region
+        # One compiled call a step, each chunk of members integrated then updated in it: one parallel region
         # (each costs the threads' wake-up, 90-210 us passive) and one dispatch of the arrays, not two.
         if self._kernel(self._threaded, mask, fresh):
             bad = int(np.flatnonzero(self._bad)[0])
