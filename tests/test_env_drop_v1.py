@@ -159,6 +159,9 @@ def test_in_service_options_and_their_errors():
         DropTestInServiceEnv(sensors=SensorModel.ideal(8))
     with pytest.raises(ValueError, match="noise scale"):
         DropTestInServiceEnv(sensor_noise_scale=-1.0)
+    # NumPy's numbers are numbers, as for every other numeric argument.
+    scaled = DropTestInServiceEnv(sensor_noise_scale=np.float32(0.5), sensor_bias_scale=np.int64(0)).core.sensors
+    assert scaled.noise == tuple(0.5 * s for s in IN_SERVICE_SENSORS.noise) and not any(scaled.bias)
     with pytest.raises(ValueError, match="oil_deficit_fraction_range"):
         DropTestInServiceEnv(oil_deficit_fraction_range=(0.0, 1.5))
     # A delay of the whole episode (1,500 steps) is refused before its delay line is allocated.

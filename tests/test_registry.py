@@ -87,3 +87,15 @@ def test_probe_makes_a_one_member_env_and_names_keywords_the_env_does_not_take()
         probe.close()
     with pytest.raises(ValueError, match=r"env_kwargs \{'bogus': 1\} are not arguments of gear_env/DropTest-v0"):
         spec("DropTest").probe(bogus=1)
+
+
+@pytest.mark.parametrize("env", SPECS, ids=lambda env: env.id)
+def test_the_core_s_own_keywords_are_refused_by_name(env):
+    # record=False once reached the single env's core and failed at the episode's end, where info["metrics"] needs
+    # the record; the vector env raised a TypeError of a repeated keyword.
+    with pytest.raises(ValueError, match="'record' is set by the environment.*info\\['metrics'\\]"):
+        gym.make(env.id, record=False)
+    with pytest.raises(ValueError, match="'capacity' is set by the environment.*record_metrics=False"):
+        gym.make_vec(env.id, num_envs=2, capacity=10)
+    with pytest.raises(ValueError, match="'record' is set by the environment.*record_metrics=False"):
+        gym.make_vec(env.id, num_envs=2, record=False)

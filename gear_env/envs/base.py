@@ -40,6 +40,19 @@ def _one_float(action) -> float | None:
     return None
 
 
+#: The core's own keywords, which the environments set: ``record`` (what ``info["metrics"]`` is computed from)
+#: and ``capacity`` (the recorded steps).
+_CORE_KEYWORDS = ("record", "capacity")
+
+
+def _simulator_kwargs(kwargs: dict, instead: str) -> dict:
+    """``kwargs`` for the :class:`Simulator`; ``ValueError`` for a keyword of the core's own, naming ``instead``."""
+    for name in _CORE_KEYWORDS:
+        if name in kwargs:
+            raise ValueError(f"{name!r} is set by the environment, not an argument of it; {instead}")
+    return kwargs
+
+
 def _snapshot(generator) -> tuple:
     """What :func:`_restore` needs to put ``generator`` (or ``None``) back as it is now."""
     return generator, None if generator is None else generator.bit_generator.state
@@ -85,6 +98,7 @@ class GearEnv(gym.Env):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
         self.render_mode = render_mode
+        kwargs = _simulator_kwargs(kwargs, "the single environment records every episode for info['metrics']")
         self.core = self.Simulator(1, config, **kwargs)
         self.config = self.core.config
         self.action_space, self.observation_space = box_spaces(self.core.OBS_LOW, self.core.OBS_HIGH)
@@ -191,7 +205,7 @@ class GearVectorEnv(gym.vector.VectorEnv):
             config,
             record=check_flag("record_metrics", record_metrics),
             capacity=max(steps, duration_steps) + 1,
-            **kwargs,
+            **_simulator_kwargs(kwargs, "record_metrics=False stops the recording (and info['metrics'])"),
         )
         self.num_envs = self.core.num_members
         self.config = self.core.config

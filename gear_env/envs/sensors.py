@@ -24,6 +24,7 @@ the physics.
 """
 
 import math
+import numbers
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -82,10 +83,11 @@ class SensorModel:
     def scaled(self, noise: float = 1.0, bias: float = 1.0, delay: int | None = None) -> "SensorModel":
         """The same sensors with the noise and the bias scaled (0 switches them off) and, optionally, another delay."""
         for name, factor in (("noise", noise), ("bias", bias)):
-            if isinstance(factor, bool) or not isinstance(factor, (int, float)) or not math.isfinite(factor):
+            if isinstance(factor, bool) or not isinstance(factor, numbers.Real) or not math.isfinite(factor):
                 raise ValueError(f"sensor {name} scale must be a finite number, got {factor!r}")
             if factor < 0:
                 raise ValueError(f"sensor {name} scale must be non-negative, got {factor!r}")
+        noise, bias = float(noise), float(bias)
         return replace(
             self,
             noise=tuple(noise * s for s in self.noise),
