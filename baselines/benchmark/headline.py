@@ -45,6 +45,12 @@ def _interval(suite: dict) -> str:
     return f"{suite['iqm_normalized_score']:.2f} [{suite['iqm_ci_low']:.2f}, {suite['iqm_ci_high']:.2f}]"
 
 
+def _shipped(name: str) -> str:
+    """An ``agent:`` controller's cell: a policy of ``agents/policies/`` is one training run (its ``train.json``
+    names one seed), not a distribution over seeds."""
+    return f"{name} (shipped policy, one seed)"
+
+
 def _contest(evaluation: dict) -> dict:
     """The contest suite's record of an agent evaluation."""
     for suite in evaluation["suites"]:
@@ -97,7 +103,7 @@ def headline_table(results: list, agent_evaluations: list) -> str:
         (
             "DropTest",
             "nominal",
-            "agent:sac",
+            _shipped("agent:sac"),
             f"{_drop(sac)} ({sac['mean_bound_ratio']:.3f} ×; score {sac['mean_normalized_score']:.1f})",
         ),
         (
@@ -107,7 +113,7 @@ def headline_table(results: list, agent_evaluations: list) -> str:
             _bottoming(monte_carlo["passive"]),
         ),
         ("DropTest", "monte_carlo", "force_tracking", _bottoming(monte_carlo["force_tracking"])),
-        ("DropTest", "monte_carlo", "agent:sac", _bottoming(monte_carlo["agent:sac"])),
+        ("DropTest", "monte_carlo", _shipped("agent:sac"), _bottoming(monte_carlo["agent:sac"])),
         (
             "Retraction",
             "nominal",
@@ -119,10 +125,10 @@ def headline_table(results: list, agent_evaluations: list) -> str:
             (
                 "Retraction",
                 "nominal",
-                c,
+                label,
                 f"{pull[c]['force_rms_error']:.1f} N, peak {pull[c]['peak_actuator_force']:.0f} N",
             )
-            for c in ("lqr", "agent:td3")
+            for c, label in (("lqr", "lqr"), ("agent:td3", _shipped("agent:td3")))
         ),
         (
             "Actuator",
