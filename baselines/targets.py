@@ -284,8 +284,8 @@ def agent_targets(env: str, rows: list[dict], agent_names: Iterable[str]) -> lis
     """The RL issue's targets for each agent: DropTest against the best fixed orifice and the semi-active laws,
     Retraction against PID on every suite.  ``rows`` are the benchmark's (those of other environments are
     ignored; rows without an ``"env"`` key count as ``env``'s); none where the rows are missing.  The targets
-    are the laboratory plant's: rows of suites that ran a later version (``"env_id"`` other than the ``-v0``'s)
-    do not count."""
+    are the laboratory plant's, where the shipped agents were trained: rows of suites that ran a later version
+    (``"env_id"`` other than the ``-v0``'s) do not count."""
     v0 = spec(env).id
     rows = [r if "env" in r else dict(r, env=env) for r in rows if r.get("env_id", v0) == v0]
     out = []
