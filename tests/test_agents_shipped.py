@@ -5,8 +5,8 @@ Targets (issue 5), checked with the benchmark's own functions (:func:`baselines.
 without bottoming; Monte-Carlo mean at least 20 % below it, no more bottoming, below the best
 semi-active controller, on the full 1,000-drop suite the README reports (the shipped DropTest policy passes
 it by 0.08 %, within the spread of a 64-drop sample); Retraction force-path RMS error below the PID's with a
-peak actuator force no higher, on every suite (the quick Monte-Carlo one here).  The figures of every suite
-run at its full size must also match the ones recorded at shipping (``train.json``, written by
+peak actuator force no higher, on every suite.  Every suite runs at its full size, as the README's figures do,
+and its figures must also match the ones recorded at shipping (``train.json``, written by
 ``python -m agents.ship``), within the measured cross-CPU spread (``tolerances.py``).
 """
 
@@ -52,18 +52,19 @@ def test_shipped_policy_meets_its_targets(name, tmp_path):
     # The targets are the laboratory plant's (-v0 suites); DropTest's span its suites anyway.
     every_suite = [suite.name for suite in ENVS["Retraction"].suites if suite.env_id is None]
     env = json.loads((SHIPPED[name] / "train.json").read_text())["env_name"]
-    quick = env != "DropTest"  # DropTest's thin pass is checked where it was measured: 1,000 drops, about 40 s
     suites = every_suite if env == "Retraction" else None  # DropTest's targets all count: it takes no suites
-    result = check(name, suites=suites, quick=quick, out=tmp_path)  # benchmark.run + the agents' targets
+    # Full size: DropTest's thin pass is checked where it was measured (1,000 drops, about 40 s), and the
+    # Retraction's 256-retraction Monte-Carlo figures, the farthest from their record, are compared (about 20 s).
+    result = check(name, suites=suites, quick=False, out=tmp_path)  # benchmark.run + the agents' targets
     assert result["targets"], result["rows"]
     failed = [f"{t.target}: {t.detail}" for t in result["targets"] if not t.holds]
     assert not failed, failed
     # The suites are the benchmark's own (seeded): at full size, the figures recorded when shipped come back.
     recorded = result["policy"].meta["benchmark"]
-    full_size = [s.name for s in ENVS[env].suites if s.env_id is None and s.size(quick) == s.num_envs]
-    assert "nominal" in full_size
+    laboratory = [s.name for s in ENVS[env].suites if s.env_id is None]
+    assert "nominal" in laboratory and "monte_carlo" in laboratory
     # Recorded on another run, maybe another CPU: the measured cross-CPU spread, not round-off (tolerances.py).
-    for suite in full_size:
+    for suite in laboratory:
         for key, value in result["figures"][suite].items():
             np.testing.assert_allclose(value, recorded[suite][key], rtol=RECORDED_RTOL[env], err_msg=f"{suite}: {key}")
     if env == "DropTest":  # the ratio to the ideal peak force is reported on every suite

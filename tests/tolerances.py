@@ -19,10 +19,12 @@ on a CPU other than the one that recorded them, under every kernel path that can
 difference over every recorded figure of every full-size suite:
 
 * DropTest (``agent:sac``, 1.5 s drops): 1.75e-6 (``far25_limit`` efficiency, ``MKL_CBWR=COMPATIBLE``);
-* Retraction (``agent:td3``, 12 s closed loop): 9.4e-5 (``nose_high`` force RMS error, ``MKL_CBWR=COMPATIBLE``).
+* Retraction (``agent:td3``, 12 s closed loop): 9.4e-5 there (``nose_high`` force RMS error,
+  ``MKL_CBWR=COMPATIBLE``), but 5.4e-4 with MKL's default kernels on the CPU of the committed leaderboard (the
+  ``monte_carlo`` mean peak actuator force, 9,631.68 N against the recorded 9,636.90 N).
 
-The tolerances keep a margin of about 6 and 10 over those.
+The tolerances keep a margin of about 6 and 4 over those.
 """
 
 #: Comparisons with a figure recorded on another run (possibly another CPU), per environment name.
-RECORDED_RTOL = {"DropTest": 1e-5, "Retraction": 1e-3}
+RECORDED_RTOL = {"DropTest": 1e-5, "Retraction": 2e-3}
