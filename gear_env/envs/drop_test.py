@@ -303,6 +303,9 @@ def _step_members(
             )  # fmt: skip
         values = np.empty(obs.shape[1])
         for i in range(start, stop):
+            if not active[i]:
+                bad[i] = False
+                continue
             failures += _update_one(
                 i,
                 state,
@@ -317,7 +320,6 @@ def _step_members(
                 sensed,
                 reward,
                 terminated,
-                active,
                 fresh,
                 bad,
                 values,
@@ -343,7 +345,6 @@ def _update_one(
     sensed,
     reward,
     terminated,
-    active,
     fresh,
     bad,
     values,
@@ -352,8 +353,6 @@ def _update_one(
     sensors,
 ):
     bad[i] = False
-    if not active[i]:
-        return 0
     for j in range(state.shape[1]):
         if not np.isfinite(state[i, j]):
             bad[i] = True

@@ -3,9 +3,11 @@
 One integrator serves every model.  Models are picked by an integer id so
 that the compiled integrator can be cached on disk (numba cannot cache a
 function that takes another function as an argument); the id is switched on
-once per batch, into the one member loop (:func:`_advance_model`, an inline
+once per batch, into the one member loop (:func:`advance_members`, an inline
 kernel, so that it may take the model's functions and call them directly:
-inlined where they are inline kernels, as the drop test's are).  Each model provides
+inlined where they are inline kernels, as the drop test's are).  The
+environments' step kernels call the same member loop on each chunk of their
+batch, before their update of that chunk.  Each model provides
 ``derivatives(state, params, command, out)`` and ``stiffness_rate(state,
 params, command)``, the magnitude (1/s) of its fastest decaying eigenvalue.
 
