@@ -142,6 +142,8 @@ def drop_targets(rows: list[dict]) -> list[TargetResult]:
 #: The in-service contest's suite, and the IQM normalized score points the best agent must lead by.
 CONTEST_SUITE = "in_service_monte_carlo"
 CONTEST_MARGIN = 10.0
+#: The fewest training seeds an agent's contest row may rest on: a learned result is a claim about a distribution.
+CONTEST_MIN_SEEDS = 5
 #: The classical designs made for the in-service drop, and the laws designed for the laboratory drop (v0).
 ROBUST = ("force_tracking_kalman", "lqr_kalman", "force_tracking_adaptive")
 V0_DESIGNED = ("force_tracking", "lqr", "skyhook", "metering_pin", "passive")
@@ -165,7 +167,8 @@ def contest_targets(rows: list[dict]) -> list[TargetResult]:
     the per-drop optimum; :func:`baselines.benchmark.drop_test.add_scores`):
 
     * the best agent (``agent:`` rows) at least :data:`CONTEST_MARGIN` points above the best classical
-      controller, with its 95 % bootstrap interval over its training seeds wholly above that controller's IQM;
+      controller, with its 95 % bootstrap interval over its training seeds (at least :data:`CONTEST_MIN_SEEDS`)
+      wholly above that controller's IQM;
     * the best robust classical design (:data:`ROBUST`) above the best law designed on the laboratory drop
       (:data:`V0_DESIGNED`).
 
@@ -188,10 +191,14 @@ def contest_targets(rows: list[dict]) -> list[TargetResult]:
         lead = agent["iqm_normalized_score"] - best["iqm_normalized_score"]
         low = agent.get("iqm_ci_low")
         excludes = low is not None and low > best["iqm_normalized_score"]
+        seeds = agent.get("num_seeds", 1)
         detail = f"{_score(agent)} vs {_score(best)} ({lead:+.1f} points)"
         if low is None:
             detail += ", no interval (one seed)"
-        out = [TargetResult(env, suite, agent["controller"], rule, lead >= CONTEST_MARGIN and excludes, detail)]
+        elif seeds < CONTEST_MIN_SEEDS:
+            detail += f", {seeds} seeds (at least {CONTEST_MIN_SEEDS} needed)"
+        holds = lead >= CONTEST_MARGIN and excludes and seeds >= CONTEST_MIN_SEEDS
+        out = [TargetResult(env, suite, agent["controller"], rule, holds, detail)]
     robust, v0 = _best_scored(mine, ROBUST), _best_scored(mine, V0_DESIGNED)
     rule = f"{suite}: best robust classical design above the best law designed on the laboratory drop"
     if robust is None or v0 is None:

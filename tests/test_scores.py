@@ -207,10 +207,10 @@ def test_the_run_checks_the_contest_targets(scored):
 # The contest targets on synthetic rows ---------------------------------------------------------------------
 
 
-def _row(controller, score, low=None, high=None, suite=CONTEST_SUITE):
+def _row(controller, score, low=None, high=None, suite=CONTEST_SUITE, seeds=5):
     row = {"env": "DropTest", "suite": suite, "controller": controller, "iqm_normalized_score": score}
     if low is not None:
-        row.update(iqm_ci_low=low, iqm_ci_high=high, num_seeds=5)
+        row.update(iqm_ci_low=low, iqm_ci_high=high, num_seeds=seeds)
     return row
 
 
@@ -232,6 +232,9 @@ def test_contest_targets_hold_and_fail_by_their_numbers():
     # One seed: no interval, the target is not met.
     (one, _) = contest_targets([*classical, _row("agent:sac", 90.0)])
     assert not one.holds and one.detail.endswith("no interval (one seed)")
+    # Four seeds: an interval, clear of the classical score, but fewer seeds than the contest asks for.
+    (four, _) = contest_targets([*classical, _row("agent:sac", 67.0, 58.0, 72.0, seeds=4)])
+    assert not four.holds and four.detail.endswith("4 seeds (at least 5 needed)")
     # The robust design below the best v0-designed law.
     weak = [_row("passive", 0.0), _row("force_tracking", 60.0), _row("lqr_kalman", 55.0)]
     assert _verdicts(weak)[1] == ("lqr_kalman", False)
