@@ -122,6 +122,8 @@ class RetractionGeometry:
     stop_stiffness: float = 1.0e6
     stop_damping: float = 1.0e4
     latch: bool = False
+    # MODEL.md 9 names these two retraction.lock_stiffness and retraction.lock_damping; the config has no
+    # `retraction` group, and the hook belongs beside the up-lock angle and the stop it replaces.
     lock_stiffness: float = 5.0e6
     lock_damping: float = 4.0e3
     lock_torque_limit: float | None = None
