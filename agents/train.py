@@ -326,7 +326,9 @@ class Validation:
         env_id: the environment id.
         env_kwargs: the training env's kwargs (used only without benchmark suites).
         size: members of each multi-drop suite (Monte-Carlo), at most the suite's own size.
-        suites: names of the benchmark suites to use (default: all).
+        suites: names of the benchmark suites to use (default: all those of ``env_id``'s version or a later one:
+            a later version's observation extends an earlier one's, so a ``-v1`` policy cannot act on a ``-v0``
+            suite).
         seed_offset: added to each suite's seed.
         select: ``"targets"`` (targets met, then return) or ``"return"`` (the mean return alone).
     """
@@ -345,13 +347,20 @@ class Validation:
         self.size = check_count("size", size)
         self.seed_offset = int(seed_offset)
         if self.bench is not None:
-            known = [s.name for s in self.bench.suites]
+            from gear_env.registry import spec
+
+            version = spec(env_id).version
+            readable = [s for s in self.bench.suites if s.env_spec(self.env_name).version >= version]
+            known = [s.name for s in readable]
             if isinstance(suites, str):
                 suites = [suites]  # one name, not its letters
             unknown = [] if suites is None else [name for name in suites if name not in known]
             if unknown or (suites is not None and not suites):
-                raise ValueError(f"no validation suites {unknown or suites!r} for {self.env_name}; known: {known}")
-            chosen = [s for s in self.bench.suites if suites is None or s.name in suites]
+                raise ValueError(
+                    f"no validation suites {unknown or suites!r} for {env_id} (a suite of an earlier version than "
+                    f"the policy's has a narrower observation); known: {known}"
+                )
+            chosen = [s for s in readable if suites is None or s.name in suites]
             self.suites = [replace(s, seed=s.seed + self.seed_offset) for s in chosen]
         else:
             self.suites = None

@@ -336,6 +336,12 @@ def test_validation_ranks_by_the_targets_met_before_the_return():
         with pytest.raises(ValueError, match="no validation suites"):
             agent_train.Validation(DROP, suites=suites)
     assert [s.name for s in agent_train.Validation(DROP, suites="nominal").suites] == ["nominal"]
+    # A DropTest-v1 policy reads nine channels: by default it validates on the in-service suites, and a v0 suite
+    # (eight) is refused by name rather than failing at the end of training.
+    in_service = agent_train.Validation("gear_env/DropTest-v1")
+    assert in_service.suites and all(s.name.startswith("in_service_") for s in in_service.suites)
+    with pytest.raises(ValueError, match=r"no validation suites \['nominal'\] for gear_env/DropTest-v1"):
+        agent_train.Validation("gear_env/DropTest-v1", suites=["nominal"])
     with pytest.raises(ValueError, match="size must be a positive integer"):
         agent_train.Validation(DROP, size=-3)
 

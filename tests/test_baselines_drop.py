@@ -19,6 +19,7 @@ from baselines.controller import (  # noqa: E402
     controller_names,
     load_plugins,
     make_controller,
+    register_agent,
     rollout,
 )
 from gear_env import presets  # noqa: E402
@@ -325,3 +326,19 @@ def test_margin_schedule_follows_its_formula_and_is_off_by_default():
     plain.reset(5)
     plain._s_flat_force = law._s_flat_force.copy()
     assert plain.margin_slope == 0.0 and plain.stroke_margin() == 0.05
+
+
+@pytest.mark.usefixtures("restore_agent_registry")
+def test_a_controller_of_the_wider_v1_observation_runs_only_the_in_service_suites(tmp_path):
+    # A DropTest-v1 policy reads nine channels; a v0 suite gives eight. It once crashed there (in training's
+    # validation, agents.evaluate and agents.ship); the benchmark now leaves those runs out and says so.
+    def wide(env_name, config, **calibration):
+        controller = make_controller(env_name, "passive", config, **calibration)
+        controller.obs_dim = 9
+        return controller
+
+    register_agent("wide", wide)
+    result = benchmark.run(["DropTest"], ["agent:wide"], quick=True, out=tmp_path, plots=False, progress=False)
+    in_service = [s.name for s in drop_bench.SUITES if s.env_id is not None]
+    assert [r["suite"] for r in result["rows"]] == in_service
+    assert result["skipped"] == [("DropTest", s.name, "agent:wide") for s in drop_bench.SUITES if s.env_id is None]

@@ -38,6 +38,8 @@ def main(argv=None) -> int:
         print("\nTargets")
         for target in result["targets"]:
             print(format_target(target))
+    for env, suite, name in result["skipped"]:
+        print(f"skipped {name} on {env}/{suite}: it reads a wider observation than the suite's environment gives")
     print(f"\nwrote {', '.join(str(f) for f in result['files'])}")
     print(f"total wall time {result['wall_time']:.1f} s")
     return 0

@@ -98,8 +98,8 @@ ENVS: dict[str, EnvBench] = {}
 
 
 def run(envs=None, controllers=None, quick=False, out="results", plots=True, progress=True, command=None) -> dict:
-    """Run the benchmark; returns ``{"rows", "targets", "wall_time", "files", "results"}`` and writes the files
-    to ``out`` (:func:`baselines.benchmark.report.write`).
+    """Run the benchmark; returns ``{"rows", "targets", "wall_time", "files", "results", "skipped"}`` and writes
+    the files to ``out`` (:func:`baselines.benchmark.report.write`).
 
     Args:
         envs: names of :data:`ENVS` (default all).
@@ -116,7 +116,9 @@ def run(envs=None, controllers=None, quick=False, out="results", plots=True, pro
     agents' (:func:`baselines.targets.agent_targets`) for the ``agent:`` controllers ranked.  ``"results"`` maps
     ``(env, suite, controller)`` to ``{"metrics", "trace", "seed_metrics"}``: every episode's metrics, the
     observation history (``None`` outside :attr:`EnvBench.history_suites`) and the seeds' episodes
-    (:class:`EnvBench`).
+    (:class:`EnvBench`).  ``"skipped"`` lists the ``(env, suite, controller)`` runs left out because the
+    controller reads a wider observation than the suite's environment gives (a policy trained on a later
+    version, on a suite of an earlier one); they have no row.
     """
     from tqdm.auto import tqdm
 
@@ -131,7 +133,7 @@ def run(envs=None, controllers=None, quick=False, out="results", plots=True, pro
         names = controllers or controller_names(bench.name)
         for suite in bench.suites:
             jobs += [(bench, suite, name) for name in names]
-    results, rows = {}, []
+    results, rows, skipped = {}, [], []
     bar = tqdm(jobs, desc="benchmark", unit="run", disable=not progress)
     for bench, suite, name in bar:
         bar.set_postfix_str(f"{bench.name}/{suite.name}/{name}")
@@ -140,9 +142,16 @@ def run(envs=None, controllers=None, quick=False, out="results", plots=True, pro
             warnings.simplefilter("ignore", UserWarning)
             calibration = bench.calibration(suite)
             controller = make_controller(bench.name, name, suite.design, **calibration)
+        env = bench.make_env(suite, suite.size(quick))
+        if controller.obs_dim > env.single_observation_space.shape[0]:
+            # A policy of a later version (DropTest-v1's nine channels) cannot read an earlier one's observation.
+            env.close()
+            skipped.append((bench.name, suite.name, name))
+            continue
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
             scored = min(bench.scored_size(suite), suite.size(quick)) if bench.scored_size else 0
             seeds = seed_controllers(bench.name, name, suite.design, **calibration) if scored else []
-        env = bench.make_env(suite, suite.size(quick))
         metrics, trace = rollout(env, controller, seed=suite.seed, history=suite.name in bench.history_suites)
         env.close()
         seed_metrics = None
@@ -177,4 +186,11 @@ def run(envs=None, controllers=None, quick=False, out="results", plots=True, pro
             if bench.plots:
                 files += bench.plots(out, results)
     wall = time.perf_counter() - start
-    return {"rows": rows, "targets": targets, "wall_time": wall, "files": files, "results": results}
+    return {
+        "rows": rows,
+        "targets": targets,
+        "wall_time": wall,
+        "files": files,
+        "results": results,
+        "skipped": skipped,
+    }
