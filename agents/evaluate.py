@@ -198,8 +198,9 @@ def shipping_seed(records: dict[int, dict], rule: str | None = None) -> dict:
             have = ", ".join(final["suites"])
             raise ValueError(f"rule {rule!r}: seed {seed} was not validated on {suite!r} (has {have})")
         values[seed], what = float(final["suites"][suite]["mean_return"]), f"final {suite} validation return"
-    ranked = sorted(values, key=lambda s: (values[s], s))
-    seed = ranked[(len(ranked) - 1) // 2]  # the lower median of an even count
+    ranked = sorted(values.values())
+    median = ranked[(len(ranked) - 1) // 2]  # the lower median of an even count
+    seed = min(s for s, value in values.items() if value == median)  # of the seeds at the median, the lowest
     description = f"the seed whose {what} is the median of the {len(values)} seeds'"
     return {"rule": rule, "seed": seed, "values": values, "description": description}
 

@@ -124,13 +124,23 @@ def ship_seeds(runs: dict, dest) -> dict[int, Path]:
     return out
 
 
+class NotTheRulesSeed(ValueError):
+    """``source`` is not the run the shipping rule picks; :attr:`shipping` is the rule's choice all the same."""
+
+    def __init__(self, message: str, shipping: dict):
+        super().__init__(message)
+        self.shipping = shipping
+
+
 def check_shipping_rule(source, runs: dict, rule: str | None = None) -> dict:
     """The seed ``rule`` picks among ``runs`` (``{seed: run directory}``, :func:`agents.evaluate.seed_runs`), as
     :func:`agents.evaluate.shipping_seed` returns it, after checking that ``source`` (a run or its ``best/``) is
     that seed's run.
 
     Raises:
-        ValueError: ``source`` is another seed's, or not one of ``runs``.
+        NotTheRulesSeed: ``source`` is another seed's, or not one of ``runs`` (``--force`` ships it anyway, and
+            the rule's choice is still recorded).
+        ValueError: an unknown rule, or records without the value it ranks (nothing to force past).
     """
     from agents.evaluate import shipping_seed
 
@@ -140,11 +150,12 @@ def check_shipping_rule(source, runs: dict, rule: str | None = None) -> dict:
     run = source.parent if source.name == "best" else source
     seed = int(json.loads((run / "train.json").read_text())["seed"])
     if seed not in runs or run.resolve() != Path(runs[seed]).resolve():
-        raise ValueError(f"{source} is not one of the runs {sorted(runs)} it is shipped with")
+        raise NotTheRulesSeed(f"{source} is not one of the runs {sorted(runs)} it is shipped with", shipping)
     if seed != shipping["seed"]:
-        raise ValueError(
+        raise NotTheRulesSeed(
             f"{source} is seed {seed}'s run; the rule stated before training picks seed {shipping['seed']} "
-            f"({shipping['description']}): ship {runs[shipping['seed']]}"
+            f"({shipping['description']}): ship {runs[shipping['seed']]}",
+            shipping,
         )
     return shipping
 
@@ -201,11 +212,13 @@ def main(argv=None) -> int:
         runs = seed_runs(args.seeds, args.combination)
         try:
             shipping = check_shipping_rule(args.source, runs, args.rule)
-        except ValueError as error:
+        except NotTheRulesSeed as error:
             if not args.force:
                 print(f"not shipped: {error} (--force to ship anyway)")
                 return 1
-            forced = True
+            shipping, forced = error.shipping, True
+        except ValueError as error:  # a rule that picks nothing: no choice to record, none to override
+            parser.error(str(error))
     result = check(args.source, suites, policy=policy)
     print(benchmark.format_table(result["rows"], markdown=False))
     for target in result["targets"]:

@@ -142,6 +142,9 @@ def test_shipping_rule_is_the_median_seed_of_the_last_validation_suite():
     even = {s: _record({"monte_carlo": v}) for s, v in zip((5, 6, 7, 8), (4, 2, 1, 3), strict=True)}
     assert agent_evaluate.shipping_seed(even)["seed"] == 6
     assert agent_evaluate.shipping_seed({3: _record({"m": 1.0}), 1: _record({"m": 1.0})})["seed"] == 1
+    # Seeds 1 and 2 both at the median value 1.0: the lower one (ranking by (value, seed) gave seed 2).
+    tied = {s: _record({"m": v}) for s, v in zip((0, 1, 2), (2.0, 1.0, 1.0), strict=True)}
+    assert agent_evaluate.shipping_seed(tied)["seed"] == 1
     for bad in ("best", "seed:9", "seed:x", "median_final_return:far25_limit", "median_final_score:nominal"):
         with pytest.raises(ValueError):
             agent_evaluate.shipping_seed(records, bad)
@@ -248,14 +251,20 @@ def _ship_with_seeds(two_seeds, dest: Path, listing: bool) -> Path:
 
 
 def test_shipping_refuses_a_seed_the_rule_did_not_pick(two_seeds):
-    from agents.ship import check_shipping_rule
+    from agents.ship import NotTheRulesSeed, check_shipping_rule
 
     out, records = two_seeds
     runs = agent_evaluate.seed_runs(out)
     chosen = agent_evaluate.shipping_seed({r["seed"]: r for r in records})["seed"]
     assert check_shipping_rule(out / f"seed{chosen}" / "best", runs)["seed"] == chosen
-    with pytest.raises(ValueError, match=f"picks seed {chosen}"):
+    with pytest.raises(NotTheRulesSeed, match=f"picks seed {chosen}") as refused:
         check_shipping_rule(out / f"seed{1 - chosen}" / "best", runs)
+    # What --force records as the rule's choice (it once recorded none).
+    assert refused.value.shipping["seed"] == chosen
+    # A rule that picks nothing is not a refusal --force could override.
+    with pytest.raises(ValueError, match="unknown rule") as unknown:
+        check_shipping_rule(out / f"seed{chosen}", runs, "best")
+    assert not isinstance(unknown.value, NotTheRulesSeed)
     assert check_shipping_rule(out / f"seed{1 - chosen}", runs, f"seed:{1 - chosen}")["seed"] == 1 - chosen
     with pytest.raises(ValueError, match="not one of the runs"):
         check_shipping_rule(out / f"seed{chosen}", {1 - chosen: runs[1 - chosen]})
