@@ -239,7 +239,14 @@ class ForceTracking(DropTestController):
     other channel ideal) 2.275 W and 44 % of the draws bottom; with every channel's noise 2.349 W, 44 %; with
     the biases alone 1.893 W, none; with ideal sensors 1.818 W, the v0 figure.  The plant's physics costs it
     little; the stroke-rate noise costs it the stroke (the benchmark's
-    ``in_service_*`` rows give the suite figures).  ``lqr`` shares the estimator and the cost;
+    ``in_service_*`` rows give the suite figures).  Mostly through the switch to the rebound law: one reading
+    above 0.05 m/s then one below 0 ends the first compression, and before touchdown the noise alone does
+    that (on ``in_service_nominal`` at step 7, the stroke's first maximum being at step 156; on the first 64
+    drops of ``in_service_monte_carlo``, early in 55, and 43 of the 44 that bottom among them).  The valve
+    then opens toward the static load and the strut strokes to its stop.  The switch is the laboratory
+    design's, kept as it is: it is what the benchmark measures of a law that trusts exact signals (a switch
+    armed only after 5 % of the stroke gave 2.02 W and 4.7 % bottoming on those 64 drops, measured, not
+    shipped).  ``lqr`` shares the estimator, the switch and the cost;
     :class:`ForceTrackingKalman` is this law on the estimates of a filter designed for those sensors.
     """
 

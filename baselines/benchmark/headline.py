@@ -146,7 +146,8 @@ def headline_table(results: list, agent_evaluations: list) -> str:
             "DropTest-v1",
             CONTEST_SUITE,
             "force_tracking",
-            f"{_bottoming(service['force_tracking'])} ({_growth(service['force_tracking'])}: noisy stroke rate)",
+            f"{_bottoming(service['force_tracking'])} "
+            f"({_growth(service['force_tracking'])}: noise trips its rebound switch)",
         ),
         (
             "DropTest-v1",
