@@ -112,13 +112,23 @@ class SB3VecEnv(VecEnv):
     def close(self) -> None:
         self.env.close()
 
+    # The members are rows of one vector environment, not objects of their own: an attribute or a method is the
+    # vector environment's, for the whole batch.
+
     def get_attr(self, attr_name: str, indices=None) -> list[Any]:
+        """The vector environment's attribute (for the whole batch), once per index."""
         return [getattr(self.env, attr_name, None) for _ in self._get_indices(indices)]
 
     def set_attr(self, attr_name: str, value: Any, indices=None) -> None:
+        """Set the vector environment's attribute; ``ValueError`` for ``indices`` that leave members out (there
+        is no attribute of one member to set)."""
+        if len(set(self._get_indices(indices))) != self.num_envs:
+            raise ValueError(f"set_attr({attr_name!r}) sets the vector environment's attribute for every member")
         setattr(self.env, attr_name, value)
 
     def env_method(self, method_name: str, *method_args, indices=None, **method_kwargs) -> list[Any]:
+        """The vector environment's method, called once for the whole batch; its result once per index (a
+        batched result such as ``render``'s frames is not split by member)."""
         result = getattr(self.env, method_name)(*method_args, **method_kwargs)
         return [result for _ in self._get_indices(indices)]
 

@@ -104,3 +104,15 @@ def test_member_info_keeps_what_the_masks_mark_and_drops_the_masks():
     }
     assert _member_info(info, 0) == {"time": 0.1}
     assert _member_info(info, 1) == {"time": 0.2, "metrics": {"peak": 3.0}}
+
+
+def test_attributes_are_the_vector_environment_s_for_the_whole_batch():
+    venv = SB3VecEnv(_vec(num_envs=3))
+    assert venv.get_attr("num_envs", indices=[0, 2]) == [3, 3]
+    venv.set_attr("spec_note", "batch")
+    assert venv.get_attr("spec_note") == ["batch"] * 3
+    # There is no one member's attribute to set: a subset is refused rather than set on the whole batch.
+    with pytest.raises(ValueError, match="for every member"):
+        venv.set_attr("spec_note", "one", indices=[1])
+    assert venv.get_attr("spec_note", indices=1) == ["batch"]
+    venv.close()
