@@ -1,6 +1,5 @@
 """Trained policies: loading them with their normalization, and offering them to the benchmark."""
 
-import functools
 import json
 import pickle
 from pathlib import Path
@@ -125,17 +124,6 @@ def _env_module(env: str):
     return None if entry is None else entry.env_module()
 
 
-@functools.cache
-def _observation_size(env_id: str) -> int:
-    """The observation width of the registered environment ``env_id`` (a default instance's space)."""
-    from gear_env.registry import spec
-
-    env = spec(env_id).env_class()
-    size = int(np.prod(env.observation_space.shape))
-    env.close()
-    return size
-
-
 def _observation_names(env: str):
     module = _env_module(env)
     return None if module is None else getattr(module, "OBSERVATION", None)
@@ -229,13 +217,14 @@ class AgentPolicy:
 
         if self.residual is not None:  # base controller + scale x the policy's correction
             from agents.residual import ResidualController, make_base, num_features
+            from gear_env.registry import spec
 
             base = make_base(self.env_id, self.residual, config, **calibration)
             features = bool(self.residual.get("features"))
             raw = self.residual.get("raw", True)
             observed = int(np.prod(self.observation_space.shape))
             # The raw part is the training env's whole observation, which may extend the base's (a -v1 env).
-            raw_dim = _observation_size(self.env_id) if raw else 0
+            raw_dim = spec(self.env_id).observation_size if raw else 0
             expected = raw_dim + (num_features(base) if features else 0)
             if observed != expected:  # e.g. trained when the base had fewer features
                 raise ValueError(

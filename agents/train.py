@@ -349,8 +349,8 @@ class Validation:
         if self.bench is not None:
             from gear_env.registry import spec
 
-            version = spec(env_id).version
-            readable = [s for s in self.bench.suites if s.env_spec(self.env_name).version >= version]
+            width = spec(env_id).observation_size
+            readable = [s for s in self.bench.suites if s.env_spec(self.env_name).observation_size >= width]
             known = [s.name for s in readable]
             if isinstance(suites, str):
                 suites = [suites]  # one name, not its letters

@@ -79,6 +79,12 @@ class EnvSpec:
         return self.env_class.Simulator.DEFAULT_CONFIG
 
     @property
+    def observation_size(self) -> int:
+        """The observation's width: a later version appends channels to an earlier one's, so a policy of
+        the later one cannot act on the earlier one, and a controller of the earlier one reads the first."""
+        return len(self.env_class.Simulator.OBS_LOW)
+
+    @property
     def max_episode_steps(self) -> int:
         """Steps of a full-length episode of :attr:`default_config` (the registered ``max_episode_steps``)."""
         return self.env_class.Simulator.duration_steps_for(self.default_config)

@@ -142,16 +142,13 @@ def run(envs=None, controllers=None, quick=False, out="results", plots=True, pro
             warnings.simplefilter("ignore", UserWarning)
             calibration = bench.calibration(suite)
             controller = make_controller(bench.name, name, suite.design, **calibration)
-        env = bench.make_env(suite, suite.size(quick))
-        if controller.obs_dim > env.single_observation_space.shape[0]:
-            # A policy of a later version (DropTest-v1's nine channels) cannot read an earlier one's observation.
-            env.close()
-            skipped.append((bench.name, suite.name, name))
-            continue
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", UserWarning)
+            if controller.obs_dim > suite.env_spec(bench.name).observation_size:
+                # A policy of a later version (DropTest-v1's nine channels) cannot read an earlier one's.
+                skipped.append((bench.name, suite.name, name))
+                continue
             scored = min(bench.scored_size(suite), suite.size(quick)) if bench.scored_size else 0
             seeds = seed_controllers(bench.name, name, suite.design, **calibration) if scored else []
+        env = bench.make_env(suite, suite.size(quick))
         metrics, trace = rollout(env, controller, seed=suite.seed, history=suite.name in bench.history_suites)
         env.close()
         seed_metrics = None
