@@ -341,8 +341,9 @@ def evaluate_seeds(
     return report
 
 
-def _interval(entry: dict, key: str, low: str, high: str) -> str:
-    return f"{entry[key]:.4g} [{entry[low]:.4g}, {entry[high]:.4g}]"
+def interval_text(entry: dict, key: str, low: str, high: str, spec: str = ".4g") -> str:
+    """``"value [low, high]"`` of ``entry``'s three keys, each formatted with ``spec``."""
+    return f"{entry[key]:{spec}} [{entry[low]:{spec}}, {entry[high]:{spec}}]"
 
 
 def write_evaluation(report: dict, out, plots=True) -> list[Path]:
@@ -372,14 +373,14 @@ def write_evaluation(report: dict, out, plots=True) -> list[Path]:
         if "iqm_normalized_score" in entry:
             drops += f" ({entry['num_scored_drops']} scored)" if entry["num_scored_drops"] != entry["num_drops"] else ""
             score = [
-                _interval(entry, "iqm_normalized_score", "iqm_ci_low", "iqm_ci_high"),
+                interval_text(entry, "iqm_normalized_score", "iqm_ci_low", "iqm_ci_high"),
                 f"{entry['mean_normalized_score']:.4g}",
                 ", ".join(f"{v:.3g}" for v in entry["seed_mean_normalized_scores"]),
             ]
         else:
             score = ["— (no optima)", "—", "—"]
         peaks = [
-            _interval(entry, f"iqm_{figure}", f"iqm_{figure}_ci_low", f"iqm_{figure}_ci_high"),
+            interval_text(entry, f"iqm_{figure}", f"iqm_{figure}_ci_low", f"iqm_{figure}_ci_high"),
             f"{entry[f'mean_{figure}']:.4g}",
             ", ".join(f"{v:.4g}" for v in entry[f"seed_mean_{figure}"]),
         ]

@@ -13,6 +13,7 @@ import shlex
 import sys
 from pathlib import Path
 
+from agents.evaluate import interval_text
 from baselines.targets import CONTEST_SUITE
 
 
@@ -52,10 +53,8 @@ def summary_table(evaluations: list[tuple[str, dict]], suite: str = CONTEST_SUIT
         if "iqm_normalized_score" not in entry:
             raise ValueError(f"{source}: suite {suite!r} has no normalized scores (no per-drop optima)")
         ship = evaluation["shipping"]
-        score = f"{entry['iqm_normalized_score']:.2f} [{entry['iqm_ci_low']:.2f}, {entry['iqm_ci_high']:.2f}]"
-        peak = (
-            f"{entry[f'iqm_{figure}']:.3f} [{entry[f'iqm_{figure}_ci_low']:.3f}, {entry[f'iqm_{figure}_ci_high']:.3f}]"
-        )
+        score = interval_text(entry, "iqm_normalized_score", "iqm_ci_low", "iqm_ci_high", ".2f")
+        peak = interval_text(entry, f"iqm_{figure}", f"iqm_{figure}_ci_low", f"iqm_{figure}_ci_high", ".3f")
         seeds = ", ".join(map(str, evaluation["seeds"]))
         cells = [label, seeds, f"{ship['seed']} (`{ship['rule']}`)", score, peak, str(entry["num_scored_drops"])]
         lines.append("| " + " | ".join(cells) + " |")
