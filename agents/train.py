@@ -953,11 +953,17 @@ def config_from_args(args: argparse.Namespace, command: str | None = None) -> Tr
 
 
 def main(argv=None) -> int:
-    args = parser().parse_args(argv)
+    cli = parser()
+    args = cli.parse_args(argv)
     command = shlex.join(["python", "-m", "agents.train", *(sys.argv[1:] if argv is None else argv)])
+    # A value the configuration refuses (a negative seed, an unknown suite, a malformed pair) is a usage error,
+    # named by its field, not a traceback; what fails later, in training, is not caught here.
+    try:
+        config = _seeds_config(args) if args.seeds is not None else config_from_args(args, command)
+    except ValueError as error:
+        cli.error(str(error))
     if args.seeds is not None:
-        return _main_seeds(args)
-    config = config_from_args(args, command)
+        return _main_seeds(config, args.seeds)
     out = config.out  # printed as given (or the default's string)
     record = train(config)
     final = record["validation"]["final"]
@@ -971,15 +977,20 @@ def main(argv=None) -> int:
     return 0
 
 
-def _main_seeds(args: argparse.Namespace) -> int:
-    """``--seeds``: one :func:`train` per seed (:func:`train_seeds`), then one line per seed."""
+def _seeds_config(args: argparse.Namespace) -> TrainConfig:
+    """``--seeds``: the configuration of the first seed, writing under the run directory of them all."""
     args = argparse.Namespace(**vars(args))
     out = args.out or f"runs/{env_name(env_id_of(args.env))}_{args.algo}"
     tensorboard = None if args.tensorboard is None else (args.tensorboard or str(Path(out) / "tb"))
     args.seed, args.out, args.tensorboard = args.seeds[0], out, None
-    config = replace(config_from_args(args), tensorboard=tensorboard)
-    records = train_seeds(config, args.seeds, out)
-    print(f"\ntrained {config.algo} on {config.env_id} over seeds {args.seeds}:")
+    return replace(config_from_args(args), tensorboard=tensorboard)
+
+
+def _main_seeds(config: TrainConfig, seeds) -> int:
+    """``--seeds``: one :func:`train` per seed (:func:`train_seeds`), then one line per seed."""
+    out = config.out
+    records = train_seeds(config, seeds, out)
+    print(f"\ntrained {config.algo} on {config.env_id} over seeds {seeds}:")
     for record in records:
         print(f"seed {record['seed']} ({record['wall_time_s']:.1f} s): {headline(record['validation']['final'])}")
     print(f"wrote {out}/seed<k>/ and {out}/{SEEDS_FILE}; statistics: python -m agents.evaluate --sweep {out}")

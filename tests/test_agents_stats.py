@@ -92,6 +92,23 @@ def test_seeds_train_the_configuration_once_per_seed_into_seed_directories(tmp_p
     assert agent_evaluate.seed_runs(out) == {0: out / "seed0", 2: out / "seed2"}
 
 
+@pytest.mark.parametrize(
+    "argv, named",
+    [
+        (["--timesteps", "-5"], "TrainConfig.timesteps"),
+        (["--env", "NoSuchGear"], "TrainConfig.env_id"),
+        (["--seeds", "0,1", "--eval-size", "0"], "TrainConfig.eval_size"),
+        (["--seeds", "0,1", "--env", "NoSuchGear"], "NoSuchGear"),
+    ],
+)
+def test_a_value_the_configuration_refuses_is_a_usage_error(argv, named, monkeypatch, capsys):
+    monkeypatch.setattr(agent_train, "train", lambda *a, **k: pytest.fail("trained with a refused value"))
+    with pytest.raises(SystemExit) as exit_info:
+        agent_train.main(["--algo", "sac", "--no-progress", *argv])
+    assert exit_info.value.code == 2
+    assert named in capsys.readouterr().err
+
+
 def test_seed_runs_read_a_sweeps_layout(tmp_path):
     for combination in ("gamma=0.9", "gamma=0.99"):
         for seed in (0, 1):
