@@ -20,6 +20,7 @@ pytest.importorskip("stable_baselines3")
 torch = pytest.importorskip("torch")
 
 import agents  # noqa: E402
+from agents.drift import differences  # noqa: E402
 from agents.ship import check  # noqa: E402
 from baselines.benchmark import ENVS  # noqa: E402
 
@@ -64,8 +65,7 @@ def test_shipped_policy_meets_its_targets(name, tmp_path):
     laboratory = [s.name for s in ENVS[env].suites if s.env_id is None]
     assert "nominal" in laboratory and "monte_carlo" in laboratory
     # Recorded on another run, maybe another CPU: the measured cross-CPU spread, not round-off (tolerances.py).
-    for suite in laboratory:
-        for key, value in result["figures"][suite].items():
-            np.testing.assert_allclose(value, recorded[suite][key], rtol=RECORDED_RTOL[env], err_msg=f"{suite}: {key}")
+    for difference, suite, key, now, then in differences(result["figures"], recorded, laboratory):
+        assert difference <= RECORDED_RTOL[env], f"{suite}: {key} {now!r} now, {then!r} recorded"
     if env == "DropTest":  # the ratio to the ideal peak force is reported on every suite
         assert all(np.isfinite(f["mean_ideal_ratio"]) for f in result["figures"].values())
