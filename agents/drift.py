@@ -53,7 +53,8 @@ def differences(figures: dict, recorded: dict, suites) -> list[tuple[float, str,
             else:
                 difference = abs(value - old) / abs(old) if old else math.inf
             rows.append((difference, suite, key, value, old))
-    return sorted(rows, key=lambda row: -row[0] if not math.isnan(row[0]) else -math.inf)
+    # A NaN on one side only first (it compares with nothing), then the largest; ties keep the suites' order.
+    return sorted(rows, key=lambda row: (not math.isnan(row[0]), -row[0] if not math.isnan(row[0]) else 0.0))
 
 
 def policy_differences(source) -> list[tuple[float, str, str, float, float]]:
@@ -64,10 +65,8 @@ def policy_differences(source) -> list[tuple[float, str, str, float, float]]:
 
     policy = agents.load(source)
     laboratory = [suite.name for suite in ENVS[policy.env_name].suites if suite.env_id is None]
-    # The Retraction's targets are checked on the suites named; every laboratory suite is rerun and compared.
-    suites = laboratory if policy.env_name == "Retraction" else None
-    with tempfile.TemporaryDirectory() as out:
-        result = check(source, suites=suites, quick=False, out=out, policy=policy)
+    with tempfile.TemporaryDirectory() as out:  # check runs every suite; its targets are not read here
+        result = check(source, quick=False, out=out, policy=policy)
     return differences(result["figures"], policy.meta["benchmark"], laboratory)
 
 
@@ -92,7 +91,6 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m agents.drift", description=__doc__.splitlines()[0])
     parser.add_argument("--policy", action="append", help="a shipped policy's name (default: every shipped one)")
     parser.add_argument("--append", type=Path, metavar="FILE", help="add the rows to this Markdown table")
-    parser.add_argument("--torch-threads", type=int, default=1)
     args = parser.parse_args(argv)
     shipped = {path.name: path for path in agents.shipped_policies()}
     names = args.policy or sorted(shipped)
@@ -101,7 +99,8 @@ def main(argv=None) -> int:
         parser.error(f"not a shipped policy: {', '.join(unknown)} (shipped: {', '.join(sorted(shipped))})")
     import torch
 
-    torch.set_num_threads(args.torch_threads)
+    # One thread, as the figures were recorded and the tests compare them: the thread count can change the bits.
+    torch.set_num_threads(1)
     cpu, path = cpu_model(), kernel_path()
     rows = []
     for name in names:

@@ -956,8 +956,9 @@ def main(argv=None) -> int:
     cli = parser()
     args = cli.parse_args(argv)
     command = shlex.join(["python", "-m", "agents.train", *(sys.argv[1:] if argv is None else argv)])
-    # A value the configuration refuses (a negative seed, an unknown suite, a malformed pair) is a usage error,
-    # named by its field, not a traceback; what fails later, in training, is not caught here.
+    # A value the configuration refuses (a negative count, an unknown environment, a malformed key:value pair) is
+    # a usage error with its message, not a traceback. What is refused later, in training (a suite name the
+    # benchmark does not have), is not caught here.
     try:
         config = _seeds_config(args) if args.seeds is not None else config_from_args(args, command)
     except ValueError as error:
@@ -989,7 +990,7 @@ def _seeds_config(args: argparse.Namespace) -> TrainConfig:
 def _main_seeds(config: TrainConfig, seeds) -> int:
     """``--seeds``: one :func:`train` per seed (:func:`train_seeds`), then one line per seed."""
     out = config.out
-    records = train_seeds(config, seeds, out)
+    records = train_seeds(config, seeds)
     print(f"\ntrained {config.algo} on {config.env_id} over seeds {seeds}:")
     for record in records:
         print(f"seed {record['seed']} ({record['wall_time_s']:.1f} s): {headline(record['validation']['final'])}")

@@ -1,6 +1,7 @@
 """``agents.drift`` finds the largest difference from the recorded figures, and names where it is."""
 
 import math
+from pathlib import Path
 
 import pytest
 
@@ -19,7 +20,11 @@ def test_differences_are_relative_largest_first_and_strict_at_zero():
     now["far"]["rate"] = 1e-9
     assert drift.differences(now, recorded, ["far"])[0][:3] == (math.inf, "far", "rate")
     now["nominal"]["time"] = 3.0
-    assert drift.differences(now, recorded, ["nominal", "far"])[0][1:3] == ("nominal", "time")
+    for order in (["nominal", "far"], ["far", "nominal"]):
+        assert [row[1:3] for row in drift.differences(now, recorded, order)[:2]] == [
+            ("nominal", "time"),
+            ("far", "rate"),
+        ]
     # Only the suites asked for count; a figure on one side only is refused.
     assert {row[1] for row in drift.differences(now, recorded, ["nominal"])} == {"nominal"}
     del now["far"]["rate"]
@@ -49,3 +54,25 @@ def test_an_unknown_policy_is_a_usage_error(capsys):
     with pytest.raises(SystemExit):
         drift.main(["--policy", "DropTest_nope"])
     assert "not a shipped policy: DropTest_nope" in capsys.readouterr().err
+
+
+def test_append_writes_the_header_once_and_a_row_per_policy_and_run(tmp_path, monkeypatch, capsys):
+    pytest.importorskip("torch")
+    import agents
+
+    shipped = [Path("DropTest_sac"), Path("Retraction_td3")]
+    monkeypatch.setattr(agents, "shipped_policies", lambda: shipped)
+    found = {"DropTest_sac": (0.0, "nominal", "peak", 2.4, 2.4), "Retraction_td3": (2e-4, "monte_carlo", "peak", 1, 1)}
+    monkeypatch.setattr(drift, "policy_differences", lambda source: [found[Path(source).name]])
+    monkeypatch.delenv("MKL_CBWR", raising=False)
+    table = tmp_path / "reproducibility" / "cpu.md"
+    assert drift.main(["--append", str(table)]) == 0
+    monkeypatch.setenv("MKL_CBWR", "AVX2")
+    assert drift.main(["--policy", "Retraction_td3", "--append", str(table)]) == 0
+    lines = table.read_text().splitlines()
+    assert lines[:2] == drift.HEADER.splitlines() and len(lines) == 5
+    assert "| `default` | 0 | every figure |" in lines[2] and "| `default` | 0.0002 |" in lines[3]
+    assert lines[4].startswith("| `Retraction_td3` |") and "`MKL_CBWR=AVX2`" in lines[4]
+    out = capsys.readouterr().out
+    assert "DropTest_sac: largest relative difference 0 (every figure equal)" in out
+    assert "Retraction_td3: largest relative difference 0.0002 (monte_carlo peak: 1, recorded 1)" in out

@@ -23,11 +23,13 @@ difference over every recorded figure of every full-size suite:
   ``MKL_CBWR=COMPATIBLE``), but 5.4e-4 with MKL's default kernels on the CPU of the committed leaderboard (the
   ``monte_carlo`` mean peak actuator force, 9,631.68 N against the recorded 9,636.90 N).
 
-On an AMD EPYC (2026-12-21) MKL's default kernels give both policies' recorded figures bit for bit, and
-``MKL_CBWR=COMPATIBLE`` the 1.75e-6 and 9.4e-5 above; ``MKL_CBWR=AVX2`` moves the Retraction by 2.2e-4.
-``python -m agents.drift`` measures this on any machine (``docs/reproducibility.md``).
-
 The tolerances keep a margin of about 6 and 4 over those.
+
+On an AMD EPYC (2026-12-21), ``python -m agents.drift`` (which measures this on any machine,
+``docs/reproducibility.md``) found the recorded figures bit for bit with MKL's default kernels. Under
+``MKL_CBWR=COMPATIBLE`` it found 1.75e-6 (DropTest, ``far25_limit`` efficiency) and 9.4e-5 (Retraction, the
+``monte_carlo`` mean peak actuator force). Under ``MKL_CBWR=AVX2`` it found 1.75e-6 and 2.2e-4. All of these are
+inside the tolerances.
 """
 
 #: Comparisons with a figure recorded on another run (possibly another CPU), per environment name.
