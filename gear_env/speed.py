@@ -203,6 +203,9 @@ def drop_speed(batch_size: int = 4096, reference: PendulumReference | None = Non
     except ImportError:  # a core install (no scipy): the comparison is left out, the rest is timed
         pass
     else:
+        # Compiled first: called from Python on one row, the derivative is a specialization of its own, and a
+        # cold cache compiled it inside the timing (2.1 s "for solve_ivp" on a first run, 0.02 s after).
+        rhs(0.0, y0)
         solve_ivp_time = best_time(lambda: solve_ivp(rhs, (0.0, config.duration), y0, rtol=1e-6), repeats=1)
         comparison["solve_ivp_rk45_rtol1e-6_s"] = solve_ivp_time
         comparison["single_drop_speedup_over_solve_ivp"] = solve_ivp_time / single_simulation
