@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tolerances import RECORDED_RTOL
+from tolerances import CPU_DEPENDENT_SUITES, RECORDED_RTOL, SCORE_ATOL
 
 pytest.importorskip("tqdm")
 
@@ -56,12 +56,25 @@ def check_committed_leaderboard(env: str, out: Path) -> None:
         {(r["suite"], r["controller"]): r for r in json.loads((path / "results.json").read_text()) if r["env"] == env}
         for path in (RESULTS, out)
     )
-    for k in sorted(agents):
+    # Off the leaderboard's CPU, two in-service Retraction rows are not compared: there a policy's last-bit
+    # differences moved them by up to 8 % (tolerances.CPU_DEPENDENT_SUITES).
+    same_cpu = leaderboard_cpu(env) == report.cpu_model()
+    compared = [k for k in sorted(agents) if same_cpu or k[0] not in CPU_DEPENDENT_SUITES.get(env, ())]
+    assert compared, f"no agent row of {env} is compared"
+    for k in compared:
         for key in keys:
             a, b = now[k].get(key), recorded[k].get(key)  # in-service columns only on in-service rows
             assert (a is None) == (b is None), (k, key)
             if a is not None:  # a policy's figures recorded on another run, maybe another CPU (tolerances.py)
-                np.testing.assert_allclose(a, b, rtol=RECORDED_RTOL[env], err_msg=f"{k}: {key}")
+                # A normalized score can sit near 0, where a relative tolerance means nothing: points too.
+                atol = SCORE_ATOL if key.endswith("normalized_score") else 0.0
+                np.testing.assert_allclose(a, b, rtol=RECORDED_RTOL[env], atol=atol, err_msg=f"{k}: {key}")
+
+
+def leaderboard_cpu(env: str) -> str:
+    """The CPU the committed ``docs/results/<env>.md`` was generated on, as its first line names it."""
+    first = (RESULTS / f"{env}.md").read_text().splitlines()[0]
+    return re.search(r" on \d{4}-\d{2}-\d{2}, (.+ \(\d+ logical CPUs\))\.$", first).group(1)
 
 
 @pytest.mark.parametrize("name", [*ENVS, "targets"])

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tolerances import recorded_physics_rtol
 
 from gear_env import presets, simulate, units
 from gear_env.params import RetractionGeometry, RetractionLoads
@@ -26,8 +27,9 @@ from gear_env.physics import retraction as rt
 
 DATA = Path(__file__).with_name("data")
 REFERENCE = json.loads((DATA / "v0_retraction_reference.json").read_text())
-#: Within one machine code: the kernels give the same bits on every x86-64 CPU (docs/reproducibility.md).
-RTOL = 1e-12
+#: Figures recorded on another run: 1e-12 on the CPU that recorded them, the measured cross-CPU spread on another
+#: (tolerances.py).
+RTOL = recorded_physics_rtol()
 #: Energy residuals are differences of kJ-sized terms: compared to 1e-12 of that scale (J).
 ENERGY_ATOL = 1e-9
 

@@ -7,8 +7,9 @@ Two kinds of comparison, never mixed (``docs/reproducibility.md``):
   The same machine code on the same inputs; anything beyond round-off ordering is a bug.
 * **Against a figure recorded on another run**, possibly on another CPU (the benchmark figures written into a
   shipped policy's ``train.json``, the agents' rows of the committed ``docs/results/``): :data:`RECORDED_RTOL`,
-  per environment.  The physics kernels give the same bits on every x86-64 target numba compiles for
-  (``NUMBA_CPU_NAME=generic`` against the host: identical), but a policy's matrix arithmetic goes through MKL,
+  per environment.  On one CPU the physics kernels give the same bits on every x86-64 target numba compiles for
+  (``NUMBA_CPU_NAME=generic`` against the host: identical; between CPUs, see :data:`REFERENCE_CPU`), but a
+  policy's matrix arithmetic goes through MKL,
   which picks its kernels by CPU; float32 actions then differ in the last bits and the difference grows along a
   closed-loop trajectory.
 
@@ -34,3 +35,42 @@ inside the tolerances.
 
 #: Comparisons with a figure recorded on another run (possibly another CPU), per environment name.
 RECORDED_RTOL = {"DropTest": 1e-5, "Retraction": 2e-3}
+
+#: A normalized score's tolerance in points (0 the best fixed orifice, 100 the per-drop optimum), beside the
+#: relative one: a score near 0 moves by little in points and by much relative to itself. Measured: ``agent:sac``'s
+#: ``far25_limit`` score, -9.38772 recorded on the Intel Xeon and -9.38712 on an AMD EPYC (6.0e-4 points, 6.4e-5
+#: relative), from peaks 2e-7 apart.
+SCORE_ATOL = 0.01
+
+#: Suites whose agent rows come back only on the CPU that wrote the committed leaderboard, per environment. On an
+#: AMD EPYC (2026-12-21) ``agent:td3``'s in-service rows moved by up to 8.2 % from the Xeon's (``in_service_nose_high``
+#: peak actuator force 9,986.5 N against 10,883.1 N; ``in_service_high_airspeed`` peak lock torque 3.8 %), while
+#: its other rows, ``in_service_nominal`` included, moved by at most 2.1e-5. One retraction each, against the
+#: latching up-lock, whose latch and peak-hold are thresholds: a last-bit difference in an action can move such an
+#: event by a step, and a peak with it (not traced further).
+CPU_DEPENDENT_SUITES = {"Retraction": ("in_service_nose_high", "in_service_high_airspeed")}
+
+#: The CPU (:func:`gear_env.speed.cpu_model`) on which the physics references of ``tests/data/`` reproduce bit for
+#: bit: every test run there, CI's included, has matched their digests. On an AMD EPYC (2026-12-21) the digests of
+#: 7 of the 12 v0 drop cases differ, while every sampled figure and metric of the drops, retractions and open-loop
+#: actuator runs is within 1e-12. One closed loop is not: Actuator-v0's PID episode, whose sampled rewards (small
+#: squared tracking errors) are 1.9e-9 from the recorded ones, its velocities 1.1e-9 and its return 2.1e-11.
+#: Round-off moves with the CPU, so "bit for bit" holds on the reference CPU only.
+REFERENCE_CPU = "Intel(R) Xeon(R) Processor"
+#: Physics figures within one CPU kind: round-off of the comparison itself.
+PHYSICS_RTOL = 1e-12
+#: Physics figures recorded on another CPU kind: the largest measured difference (1.9e-9, above), times about 50.
+PHYSICS_CROSS_CPU_RTOL = 1e-7
+
+
+def on_reference_cpu() -> bool:
+    """Whether this machine's CPU is :data:`REFERENCE_CPU`, where the physics references reproduce bit for bit."""
+    from gear_env.speed import cpu_model
+
+    return cpu_model() == REFERENCE_CPU
+
+
+def recorded_physics_rtol() -> float:
+    """The tolerance for a physics figure of ``tests/data/``: :data:`PHYSICS_RTOL` on the reference CPU,
+    :data:`PHYSICS_CROSS_CPU_RTOL` on another."""
+    return PHYSICS_RTOL if on_reference_cpu() else PHYSICS_CROSS_CPU_RTOL

@@ -8,8 +8,9 @@ It writes ``tests/data/v0_drop_reference.json``: for each case below, every metr
 series at the sample indices :data:`SAMPLES`, and a SHA-256 digest of every whole series (:func:`digest`,
 bit-identity), as JSON floats (Python's shortest round-trip repr, so the file holds
 the float64 values exactly).  ``tests/test_in_service_drop.py`` recomputes the same cases with the current code and
-compares them at 1e-12 relative: the physics kernels give the same bits on every x86-64 CPU
-(``docs/reproducibility.md``), so any larger difference is a change of v0's arithmetic, not a machine effect.
+compares them at 1e-12 relative and the digests bit for bit on the CPU that recorded them, where any larger
+difference is a change of v0's arithmetic; on another CPU, round-off differs and the figures are compared within
+the measured cross-CPU spread (``tests/tolerances.py``, ``docs/reproducibility.md``).
 
 The cases (:func:`cases`) cover every v0 path of the drop-test core: the three passive presets, a semi-active
 state-feedback schedule through the valve lag, a free fall onto the ground, the smallest and largest fixed

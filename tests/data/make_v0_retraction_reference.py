@@ -8,9 +8,10 @@ It writes ``tests/data/v0_retraction_reference.json``: for each case below, ever
 an environment episode, the observation, reward and info columns) at the sample indices of the case, and a SHA-256
 digest of every whole series (:func:`digest`, bit-identity), as JSON floats (Python's shortest round-trip repr, so
 the file holds the float64 values exactly).  ``tests/test_retraction_v1.py`` recomputes the same cases with the
-current code and compares them at 1e-12 relative: the physics kernels give the same bits on every x86-64 CPU
-(``docs/reproducibility.md``), and the classical controllers here are element-wise NumPy (no BLAS), so any larger
-difference is a change of v0's arithmetic, not a machine effect.
+current code and compares them at 1e-12 relative on the CPU that recorded them, where any larger difference is a
+change of v0's arithmetic (the classical controllers here are element-wise NumPy, no BLAS); on another CPU,
+round-off differs and the figures are compared within the measured cross-CPU spread (``tests/tolerances.py``,
+``docs/reproducibility.md``).
 
 The cases (:func:`cases`):
 
