@@ -81,7 +81,7 @@ def test_v0_figures_recorded_before_section_8_are_unchanged(case):
 def test_v0_series_are_bit_for_bit_on_the_reference_cpu(case):
     """The whole series of each v0 case, bit for bit, where they were recorded (tolerances.REFERENCE_CPU)."""
     recorded = REFERENCE["cases"][case]
-    run = MAKER.cases()[case][0]()
+    run = MAKER.cases()[case][1]()
     assert MAKER.digest(run, list(recorded["series"])) == recorded["digest"], "not bit-identical to v0"
 
 
