@@ -9,9 +9,8 @@ Two kinds of comparison, never mixed (``docs/reproducibility.md``):
   shipped policy's ``train.json``, the agents' rows of the committed ``docs/results/``): :data:`RECORDED_RTOL`,
   per environment.  On one CPU the physics kernels give the same bits on every x86-64 target numba compiles for
   (``NUMBA_CPU_NAME=generic`` against the host: identical; between CPUs, see :data:`REFERENCE_CPU`), but a
-  policy's matrix arithmetic goes through MKL,
-  which picks its kernels by CPU; float32 actions then differ in the last bits and the difference grows along a
-  closed-loop trajectory.
+  policy's matrix arithmetic goes through MKL, which picks its kernels by CPU; float32 actions then differ in the
+  last bits and the difference grows along a closed-loop trajectory.
 
 Measured on the shipped policies (``agents/policies/``) against the figures recorded when they were shipped,
 on a CPU other than the one that recorded them, under every kernel path that can be forced (default,
