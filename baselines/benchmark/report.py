@@ -12,7 +12,6 @@ import datetime
 import json
 import math
 import os
-import platform
 import re
 import shlex
 from pathlib import Path
@@ -71,15 +70,10 @@ def read_table(text: str) -> list[dict]:
 
 
 def cpu_model() -> str:
-    """The CPU's model name (``/proc/cpuinfo``, else :func:`platform.processor`) and its count of logical CPUs."""
-    name = ""
-    try:
-        with open("/proc/cpuinfo") as handle:
-            name = next((line.split(":", 1)[1].strip() for line in handle if line.startswith("model name")), "")
-    except OSError:
-        pass
-    name = name or platform.processor() or platform.machine() or "unknown CPU"
-    return f"{name} ({os.cpu_count()} logical CPUs)"
+    """The CPU's model name (:func:`gear_env.speed.cpu_model`) and its count of logical CPUs."""
+    from gear_env.speed import cpu_model as model_name
+
+    return f"{model_name()} ({os.cpu_count()} logical CPUs)"
 
 
 def command_line(envs=None, controllers=None, quick=False, out="results", plots=True) -> str:
