@@ -13,7 +13,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 INSTALL = '.venv/bin/pip install -e ".[all]"'
-TEST = ".venv/bin/python -m pytest -q"
+TEST = ".venv/bin/python -m pytest -q -n auto --dist loadfile"
 
 
 def _readme_commands() -> dict[str, list[str]]:
