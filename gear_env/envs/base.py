@@ -17,7 +17,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from gear_env.envs.checks import as_mode, check_count, check_flag, check_options
+from gear_env.envs.checks import as_mode, check_count, check_flag, check_options, check_seed
 from gear_env.envs.core import Simulator
 from gear_env.envs.rendering import Viewer
 
@@ -110,7 +110,7 @@ class GearEnv(gym.Env):
         # A rejected reset (a bad seed or option) leaves the generator as it was: no draw, no reseeding.
         before, seeded = _snapshot(self._np_random), self._np_random_seed
         try:
-            super().reset(seed=seed)
+            super().reset(seed=check_seed("seed", seed))
             episode = self.core.scenario(self.np_random, options)
         except Exception:
             self._np_random, self._np_random_seed = _restore(before), seeded
@@ -230,20 +230,18 @@ class GearVectorEnv(gym.vector.VectorEnv):
         self._all_present = _read_only_masks(len(self._all_present), self.num_envs)
 
     def _member_seeds(self, seed) -> list:
-        """Each member's seed: ``None``; an int ``s`` gives member ``i`` ``s + i``; or one int (or ``None``) each."""
+        """Each member's seed: ``None``; an int ``s`` gives member ``i`` ``s + i``; or one int (or ``None``) each;
+        every int non-negative, as the single environment's (:func:`check_seed`)."""
         n = self.num_envs
         if seed is None:
             return [None] * n
         if isinstance(seed, numbers.Integral) and not isinstance(seed, bool):
-            return [int(seed) + i for i in range(n)]
+            first = check_seed("seed", seed)
+            return [first + i for i in range(n)]
         seeds = list(seed) if isinstance(seed, (list, tuple, np.ndarray)) else None
-        if (
-            seeds is None
-            or len(seeds) != n
-            or any(s is not None and (isinstance(s, bool) or not isinstance(s, numbers.Integral)) for s in seeds)
-        ):
-            raise ValueError(f"seed must be None, an int or a list of {n} ints (or None), got {seed!r}")
-        return [None if s is None else int(s) for s in seeds]
+        if seeds is None or len(seeds) != n:
+            raise ValueError(f"seed must be None, a non-negative int or a list of {n} of them (or None), got {seed!r}")
+        return [check_seed(f"seed[{i}]", s) for i, s in enumerate(seeds)]
 
     def _seed(self, i, seed):
         if seed is not None or self._rngs[i] is None:

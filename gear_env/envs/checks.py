@@ -61,6 +61,17 @@ def check_count(name, value, least=1):
     return count(name, value, least)
 
 
+def check_seed(name, seed) -> int | None:
+    """``None`` or a non-negative integer (a NumPy integer too, not a bool), as an int; ``ValueError`` naming
+    ``name`` otherwise, where Gymnasium's seeding raises its own ``Error``: the single and the vector
+    environments take the same seeds."""
+    if seed is None:
+        return None
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+        raise ValueError(f"{name} must be None or a non-negative int, got {seed!r}")
+    return int(seed)
+
+
 def as_mode(mode) -> AutoresetMode:
     """An :class:`AutoresetMode` from itself or its value."""
     try:
