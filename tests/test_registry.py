@@ -99,3 +99,40 @@ def test_the_core_s_own_keywords_are_refused_by_name(env):
         gym.make_vec(env.id, num_envs=2, capacity=10)
     with pytest.raises(ValueError, match="'record' is set by the environment.*record_metrics=False"):
         gym.make_vec(env.id, num_envs=2, record=False)
+
+
+#: What each environment class's docstring states, as Gymnasium's classic-control classes do (what ``help`` shows).
+DOC_SECTIONS = ("## Description", "## Observation Space", "## Arguments", "| Num |", "```python", "gym.make(")
+
+
+@pytest.mark.parametrize("env", SPECS, ids=lambda env: env.id)
+def test_the_environment_class_documents_itself(env):
+    import inspect
+
+    doc = inspect.getdoc(env.env_class)
+    missing = [section for section in DOC_SECTIONS if section not in doc]
+    assert not missing, f"{env.single}'s docstring lacks {missing}"
+    assert f'"{env.id}"' in doc  # its example makes this id
+    if env.version == 0:  # v1 classes refer to their v0's for what they share
+        for section in ("## Action Space", "## Rewards", "## Starting State", "## Episode End", "## Information"):
+            assert section in doc, f"{env.single} lacks {section}"
+
+
+@pytest.mark.parametrize("env", SPECS, ids=lambda env: env.id)
+def test_single_and_vector_take_the_same_seeds(env):
+    single = gym.make(env.id)
+    vector = gym.make_vec(env.id, num_envs=2)
+    for bad in (-1, 1.5, "3", True):
+        with pytest.raises(ValueError, match="non-negative int"):
+            single.reset(seed=bad)
+        with pytest.raises(ValueError, match="non-negative int"):
+            vector.reset(seed=bad)
+    with pytest.raises(ValueError, match=r"seed\[1\]"):
+        vector.reset(seed=[1, -2])
+    # A NumPy integer is an integer: both take it as the int it is.
+    first, _ = single.reset(seed=np.int64(7))
+    again, _ = single.reset(seed=7)
+    np.testing.assert_array_equal(first, again)
+    batch, _ = vector.reset(seed=np.int64(7))
+    np.testing.assert_array_equal(batch[0], first)
+    vector.close()

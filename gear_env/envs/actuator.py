@@ -1,130 +1,7 @@
 """The paper's stand-alone servo-hydraulic actuator as Gymnasium environments.
 
-## Description
-
-The actuator of MODEL.md section 5 on its test load (a 2,000 kg mass, a soft
-spring and a damper; :class:`gear_env.params.ActuatorParams`): a servo valve
-feeds a cylinder whose piston moves the load.  The agent is the servo valve:
-every ``time_step`` (about 27 ms, the paper's step) it sets the spool signal
-``x``.  The goal is to make the displacement ``y`` follow a reference
-``y_ref(t)``.  By default the reference is the paper's test: the
-response of the *simple* model (``ẏ = (c_x/c_y)·x``) to the half sine
-``x(t) = sin(t/2)`` on ``0 ≤ t ≤ 2π``, a smooth 4 in stroke held from 2π s on;
-the chosen compressible load (hydraulic mode 0.84 rad/s, leak-back time 40 s)
-overshoots it by 11 % and drifts back when driven open-loop by the same input,
-so tracking needs feedback.  ``reference="step"`` asks for a step of the same
-amplitude at ``t = 0⁺``.
-
-``actuator_model`` picks the equations: ``"simple"``, ``"compressible"`` (the
-paper's "more complex" model) or ``"turbulent"`` (orifice valve law).  Physics
-and integration are the package's own
-(:func:`gear_env.physics.actuator.actuator_derivatives`,
-:func:`gear_env.physics.integrate.advance_members`): the environment with the half-sine
-input held at its step averages reproduces :func:`gear_env.simulate.actuator_test`.
-
-:class:`ActuatorSimulator` is the batched core; :class:`ActuatorEnv` is one
-actuator, :class:`ActuatorVectorEnv` runs ``num_envs`` in one integrator call.
-
-## Action Space
-
-``Box(-1, 1, (1,), float32)``:
-
-| Num | Action | Min | Max |
-|-----|--------|-----|-----|
-| 0 | servo (spool) signal ``x``, held over the step | -1 | 1 (extending at ``c_x/c_y`` = 1 in/s unloaded) |
-
-Actions outside ``[-1, 1]`` are clipped.  A NaN or infinite action raises
-``ValueError`` and leaves the environment exactly as it was.
-
-## Observation Space
-
-``Box(low, high, (10,), float32)``, scaled and clipped to the bounds.  Fixed per
-environment: ``A₀`` the largest reference amplitude (the top of
-``amplitude_range``, else the amplitude, by default ``4·c_x/c_y`` = 0.1016 m),
-``v₀ = c_x/c_y``, ``P_s`` the supply pressure, ``T`` the test's duration.
-
-| Num | Observation | Unit before scaling | Min | Max |
-|-----|-------------|---------------------|-----|-----|
-| 0 | tracking error ``(y_ref − y)`` / ``A₀`` | m | -3 | 3 |
-| 1 | displacement ``y`` / ``A₀`` (from the 25 in start) | m | -3 | 3 |
-| 2 | velocity / ``v₀`` (the simple model's is ``(c_x/c_y)·x``) | m/s | -5 | 5 |
-| 3 | load pressure / ``P_s`` (within about ±0.002 under the paper's load) | Pa | -1.5 | 1.5 |
-| 4 | reference ``y_ref(t)`` / ``A₀`` | m | -3 | 3 |
-| 5–7 | preview ``y_ref(t + k·Δt)`` / ``A₀``, ``k`` = 10, 20, 40 steps (:data:`PREVIEW_STEPS`) | m | -3 | 3 |
-| 8 | servo signal held over the last step (makes the action-rate penalty Markov) | - | -1 | 1 |
-| 9 | time / ``T`` | s | 0 | 2 |
-
-## Rewards
-
-Each step, with ``Δt`` the step and ``x_{k−1}`` the previous signal (0 at reset):
-``−(Δt/T)·[((y_ref − y)/A₀)² + action_rate_penalty·((x_k − x_{k−1})/2)²]``.
-
-* The tracking term is the task: the return is minus the mean squared error
-  over the test, in units of the amplitude.
-* The small action-rate term (``action_rate_penalty`` 0.01) is there because a
-  bang-bang or chattering spool, which the tracking term alone would not
-  discourage, wears the valve, excites the lightly damped hydraulic mode and
-  asks for bandwidth a real servo valve does not have; a smooth signal pays
-  almost nothing for it.
-
-## Starting State
-
-At rest at ``initial_length`` (25 in, ``y = 0``) with no load pressure, the
-servo at 0.  With ``amplitude_range`` the reference amplitude is drawn
-uniformly from it with ``np_random`` at every reset.
-
-## Episode End
-
-* Termination: none (a tracking task has no goal state); a non-finite state
-  raises ``FloatingPointError`` naming the state, and no NaN observation is
-  ever returned.
-* Truncation: by the registered ``max_episode_steps`` (931 steps: the paper's
-  8π s at the 0.027 s step shortened so that a whole number of steps ends at
-  8π s, as :func:`gear_env.simulate.actuator_test` does) through ``TimeLimit``
-  (for the default test: a ``config`` of another duration wants
-  ``gym.make(..., max_episode_steps=n)`` with its own ``n``);
-  :class:`ActuatorVectorEnv` truncates itself.  The reference holds its last
-  value beyond the test's duration.
-
-## Information
-
-Every ``reset`` and ``step``, SI: ``time`` (s), ``displacement`` (m),
-``velocity`` (m/s), ``load_pressure`` (Pa), ``reference`` (m), ``servo_input``
-(-).  On every step at or after the test's duration, also ``metrics``:
-``rms_error`` (m, RMS of ``y_ref − y`` over the samples), ``final_error`` (m),
-``peak_displacement`` (m), ``final_displacement`` (m) and ``peak_pressure``
-(Pa, largest ``|P_L|``, as :func:`gear_env.simulate.actuator_test`).
-
-## Arguments
-
-```python
-import gymnasium as gym
-import gear_env
-
-env = gym.make("gear_env/Actuator-v0", actuator_model="turbulent", reference="step", amplitude_range=(0.05, 0.15))
-obs, info = env.reset(seed=0, options={"amplitude": 0.1})
-obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
-
-envs = gym.make_vec("gear_env/Actuator-v0", num_envs=1024)  # ActuatorVectorEnv, self-truncating
-```
-
-* ``config``: a :class:`gear_env.params.ActuatorTestConfig`, default
-  :data:`gear_env.presets.PAPER_ACTUATOR_TEST`.
-* ``actuator_model``: ``"simple"``, ``"compressible"`` or ``"turbulent"``;
-  ``None`` (default) keeps ``config.actuator.model``, ``"compressible"`` for
-  the preset.
-* ``reference``: ``"paper"`` (default) or ``"step"``.
-* ``amplitude``: the reference's amplitude (m), default ``4·c_x/c_y``
-  (0.1016 m, the paper's stroke); ``amplitude_range``: ``None`` or a positive
-  ``(low, high)`` (m) drawn at every reset.
-* ``action_rate_penalty``: the weight above.
-* ``render_mode``: ``None``, ``"rgb_array"`` or ``"human"``.
-* ``reset(options=...)`` pins ``amplitude`` (m) for one episode; an unknown key
-  or a value that is not finite and positive raises ``ValueError`` naming it.
-
-## Version History
-
-* v0: initial version.
+:class:`ActuatorEnv` (its docstring is the environment's documentation: physics, spaces, reward, episode
+end, arguments), :class:`ActuatorVectorEnv` and their batched core :class:`ActuatorSimulator`.
 """
 
 import math
@@ -299,7 +176,7 @@ def reference_profile(config: ActuatorTestConfig, reference: str) -> np.ndarray:
 
 
 def observation_scales(config: ActuatorTestConfig, amplitude: float | None = None) -> dict:
-    """The fixed calibration of the observation (see the module's table), in SI.
+    """The fixed calibration of the observation (see :class:`ActuatorEnv`'s table), in SI.
 
     ``amplitude`` (``A₀``, m: the given amplitude, by default the nominal
     ``velocity_gain · HALF_SINE_INTEGRAL``; the environment passes the top of
@@ -471,15 +348,134 @@ class ActuatorSimulator(Simulator):
 
 
 class ActuatorEnv(GearEnv):
-    """One stand-alone actuator tracking a displacement reference; see the module documentation.
+    """One stand-alone actuator tracking a displacement reference, ``gear_env/Actuator-v0``.
 
-    Args:
-        config: the test (:data:`gear_env.presets.PAPER_ACTUATOR_TEST` by default).
-        render_mode: ``None``, ``"rgb_array"`` or ``"human"``.
-        actuator_model: ``"simple"``, ``"compressible"``, ``"turbulent"`` or ``None`` (the config's).
-        reference: ``"paper"`` or ``"step"``.
-        amplitude, amplitude_range: the reference's amplitude (m) and its randomization.
-        action_rate_penalty: the reward's action-rate weight (0.01).
+    ## Description
+
+    The actuator of MODEL.md section 5 on its test load (a 2,000 kg mass, a soft
+    spring and a damper; :class:`gear_env.params.ActuatorParams`): a servo valve
+    feeds a cylinder whose piston moves the load.  The agent is the servo valve:
+    every ``time_step`` (about 27 ms, the paper's step) it sets the spool signal
+    ``x``.  The goal is to make the displacement ``y`` follow a reference
+    ``y_ref(t)``.  By default the reference is the paper's test: the
+    response of the *simple* model (``ẏ = (c_x/c_y)·x``) to the half sine
+    ``x(t) = sin(t/2)`` on ``0 ≤ t ≤ 2π``, a smooth 4 in stroke held from 2π s on;
+    the chosen compressible load (hydraulic mode 0.84 rad/s, leak-back time 40 s)
+    overshoots it by 11 % and drifts back when driven open-loop by the same input,
+    so tracking needs feedback.  ``reference="step"`` asks for a step of the same
+    amplitude at ``t = 0⁺``.
+
+    ``actuator_model`` picks the equations: ``"simple"``, ``"compressible"`` (the
+    paper's "more complex" model) or ``"turbulent"`` (orifice valve law).  Physics
+    and integration are the package's own
+    (:func:`gear_env.physics.actuator.actuator_derivatives`,
+    :func:`gear_env.physics.integrate.advance_members`): the environment with the half-sine
+    input held at its step averages reproduces :func:`gear_env.simulate.actuator_test`.
+
+    :class:`ActuatorSimulator` is the batched core; :class:`ActuatorEnv` is one
+    actuator, :class:`ActuatorVectorEnv` runs ``num_envs`` in one integrator call.
+
+    ## Action Space
+
+    ``Box(-1, 1, (1,), float32)``:
+
+    | Num | Action | Min | Max |
+    |-----|--------|-----|-----|
+    | 0 | servo (spool) signal ``x``, held over the step | -1 | 1 (extending at ``c_x/c_y`` = 1 in/s unloaded) |
+
+    Actions outside ``[-1, 1]`` are clipped.  A NaN or infinite action raises
+    ``ValueError`` and leaves the environment exactly as it was.
+
+    ## Observation Space
+
+    ``Box(low, high, (10,), float32)``, scaled and clipped to the bounds.  Fixed per
+    environment: ``A₀`` the largest reference amplitude (the top of
+    ``amplitude_range``, else the amplitude, by default ``4·c_x/c_y`` = 0.1016 m),
+    ``v₀ = c_x/c_y``, ``P_s`` the supply pressure, ``T`` the test's duration.
+
+    | Num | Observation | Unit before scaling | Min | Max |
+    |-----|-------------|---------------------|-----|-----|
+    | 0 | tracking error ``(y_ref − y)`` / ``A₀`` | m | -3 | 3 |
+    | 1 | displacement ``y`` / ``A₀`` (from the 25 in start) | m | -3 | 3 |
+    | 2 | velocity / ``v₀`` (the simple model's is ``(c_x/c_y)·x``) | m/s | -5 | 5 |
+    | 3 | load pressure / ``P_s`` (within about ±0.002 under the paper's load) | Pa | -1.5 | 1.5 |
+    | 4 | reference ``y_ref(t)`` / ``A₀`` | m | -3 | 3 |
+    | 5–7 | preview ``y_ref(t + k·Δt)`` / ``A₀``, ``k`` = 10, 20, 40 steps (:data:`PREVIEW_STEPS`) | m | -3 | 3 |
+    | 8 | servo signal held over the last step (makes the action-rate penalty Markov) | - | -1 | 1 |
+    | 9 | time / ``T`` | s | 0 | 2 |
+
+    ## Rewards
+
+    Each step, with ``Δt`` the step and ``x_{k−1}`` the previous signal (0 at reset):
+    ``−(Δt/T)·[((y_ref − y)/A₀)² + action_rate_penalty·((x_k − x_{k−1})/2)²]``.
+
+    * The tracking term is the task: the return is minus the mean squared error
+      over the test, in units of the amplitude.
+    * The small action-rate term (``action_rate_penalty`` 0.01) is there because a
+      bang-bang or chattering spool, which the tracking term alone would not
+      discourage, wears the valve, excites the lightly damped hydraulic mode and
+      asks for bandwidth a real servo valve does not have; a smooth signal pays
+      almost nothing for it.
+
+    ## Starting State
+
+    At rest at ``initial_length`` (25 in, ``y = 0``) with no load pressure, the
+    servo at 0.  With ``amplitude_range`` the reference amplitude is drawn
+    uniformly from it with ``np_random`` at every reset.
+
+    ## Episode End
+
+    * Termination: none (a tracking task has no goal state); a non-finite state
+      raises ``FloatingPointError`` naming the state, and no NaN observation is
+      ever returned.
+    * Truncation: by the registered ``max_episode_steps`` (931 steps: the paper's
+      8π s at the 0.027 s step shortened so that a whole number of steps ends at
+      8π s, as :func:`gear_env.simulate.actuator_test` does) through ``TimeLimit``
+      (for the default test: a ``config`` of another duration wants
+      ``gym.make(..., max_episode_steps=n)`` with its own ``n``);
+      :class:`ActuatorVectorEnv` truncates itself.  The reference holds its last
+      value beyond the test's duration.
+
+    ## Information
+
+    Every ``reset`` and ``step``, SI: ``time`` (s), ``displacement`` (m),
+    ``velocity`` (m/s), ``load_pressure`` (Pa), ``reference`` (m), ``servo_input``
+    (-).  On every step at or after the test's duration, also ``metrics``:
+    ``rms_error`` (m, RMS of ``y_ref − y`` over the samples), ``final_error`` (m),
+    ``peak_displacement`` (m), ``final_displacement`` (m) and ``peak_pressure``
+    (Pa, largest ``|P_L|``, as :func:`gear_env.simulate.actuator_test`).
+
+    ## Arguments
+
+    ```python
+    import gymnasium as gym
+    import gear_env
+
+    env = gym.make("gear_env/Actuator-v0", actuator_model="turbulent", reference="step", amplitude_range=(0.05, 0.15))
+    obs, info = env.reset(seed=0, options={"amplitude": 0.1})
+    obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+
+    envs = gym.make_vec("gear_env/Actuator-v0", num_envs=1024)  # ActuatorVectorEnv, self-truncating
+    ```
+
+    * ``config``: a :class:`gear_env.params.ActuatorTestConfig`, default
+      :data:`gear_env.presets.PAPER_ACTUATOR_TEST`.
+    * ``actuator_model``: ``"simple"``, ``"compressible"`` or ``"turbulent"``;
+      ``None`` (default) keeps ``config.actuator.model``, ``"compressible"`` for
+      the preset.
+    * ``reference``: ``"paper"`` (default) or ``"step"``.
+    * ``amplitude``: the reference's amplitude (m), default ``4·c_x/c_y``
+      (0.1016 m, the paper's stroke); ``amplitude_range``: ``None`` or a positive
+      ``(low, high)`` (m) drawn at every reset.
+    * ``action_rate_penalty``: the weight above.
+    * ``render_mode``: ``None``, ``"rgb_array"`` or ``"human"``.
+    * ``reset(options=...)`` pins ``amplitude`` (m) for one episode; an unknown key
+      or a value that is not finite and positive raises ``ValueError`` naming it.
+
+    ## Version History
+
+    * v0: initial version.
+
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 37}

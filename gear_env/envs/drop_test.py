@@ -1,200 +1,9 @@
 """Semi-active landing-gear drop test as Gymnasium environments.
 
-## Description
-
-A two-mass drop test of an F-15-like nose-gear oleo-pneumatic strut
-(MODEL.md section 3, after Beachkofski 1999).  The sprung mass ``M`` (the
-airframe's share) and the unsprung mass ``m`` (wheel, axle, piston) fall at the
-sink rate onto a linear tire; the strut between them is a polytropic gas spring,
-an orifice damper, seal friction and end stops.  The agent is the semi-active
-valve: every ``time_step`` (1 ms) it sets the orifice area, which reaches the
-orifice through a first-order valve lag (``strut.valve_time_constant``, 2 ms).
-The goal is the smallest peak ground force: the passive orifice of the preset
-peaks at about 2.96 W, the physical floor (:func:`gear_env.metrics.ideal_peak_force`)
-is about 2.03 W.
-
-Physics, integration and figures of merit are the package's own
-(:func:`gear_env.physics.drop.drop_forces`, :func:`gear_env.physics.integrate.advance_members`,
-:func:`gear_env.metrics.drop_metrics`): a constant action given in float64 reproduces
-:func:`gear_env.simulate.drop_test` with the same fixed orifice exactly (a float32 action is the float32
-nearest it: the orifice area moves by a part in 10⁸).
-
-:class:`DropTestSimulator` is the batched core (state, reward, observation,
-termination); :class:`DropTestEnv` is one drop, :class:`DropTestVectorEnv`
-runs ``num_envs`` drops in one integrator call.
-
-## Action Space
-
-``Box(-1, 1, (1,), float32)``, linear in orifice area:
-
-| Num | Action | Min (-1) | Max (+1) |
-|-----|--------|----------|----------|
-| 0 | commanded orifice area (m²) | ``strut.orifice_area_min`` (1.29e-5) | ``strut.orifice_area_max`` (2.58e-4) |
-
-(The preset's 0.02 in² and 0.4 in².)
-
-Actions outside ``[-1, 1]`` are clipped.  A NaN or infinite action raises
-``ValueError`` and leaves the environment exactly as it was.
-
-## Observation Space
-
-``Box(low, high, (8,), float32)``: what sensors on a real gear give, scaled to
-order one and clipped to the bounds.  ``W₀``, ``P₀`` and ``v₀`` are fixed per
-environment (sensor calibration to the nominal ``config``): ``W₀ = (M + m)·g``,
-``P₀ = M·g/A_a`` (the static gas pressure without lift), ``v₀`` the touchdown
-speed at the top of the sink-rate range (at least 0.5 m/s).
-
-| Num | Observation | Unit before scaling | Min | Max |
-|-----|-------------|---------------------|-----|-----|
-| 0 | stroke / ``strut.max_stroke`` (stroke transducer) | m | -0.5 | 1.5 |
-| 1 | stroke rate / ``v₀`` | m/s | -3 | 3 |
-| 2 | gas pressure / ``P₀`` (pressure transducer) | Pa | 0 | 5 |
-| 3 | strut force / ``W₀`` (strut load cell) | N | -5 | 10 |
-| 4 | ground force / ``W₀`` (tire load cell / force plate) | N | 0 | 10 |
-| 5 | orifice area acting now, scaled like the action | m² | -1 | 1 |
-| 6 | airframe load factor ``1 − z̈₁/g`` (accelerometer on the sprung mass) | - | -5 | 10 |
-| 7 | peak ground force so far / ``W₀`` (makes the reward Markov at the nominal weight) | N | 0 | 10 |
-
-## Rewards
-
-With ``W = (M + m)·g`` of the episode's drop and ``P_k`` the largest ground
-force seen up to step ``k``, every step gives ``−(P_k − P_{k−1})/W``, so the
-undiscounted return is ``−peak ground force / W``: exactly the figure the
-gear is sized for, with credit given on the step that raises it.  Two
-one-time penalties add to it:
-
-* ``−bottoming_penalty`` (1.0) the first time the stroke passes
-  ``strut.max_stroke``: a real strut bottoming hits metal, a structural load
-  the stiff stop model of this core represents only roughly; without the
-  penalty a policy could lean on that chosen stop.
-* ``−bounce_penalty`` (0.5) the first time the tire leaves the ground after
-  first contact: a bounce loses braking and steering and brings a second
-  impact, which the peak force alone would not punish.  With lift equal to
-  the weight (FAR 25.473) the rebound usually lifts the wheel off whatever the
-  valve does, so there it is a near-constant offset.
-
-These are the ``bottomed`` and ``bounced`` flags of ``info["metrics"]``.
-
-## Starting State
-
-The tire ``drop.drop_height`` above the ground, both masses at the sink rate,
-the strut on its extension stop holding the preload
-(:func:`gear_env.physics.drop.drop_initial_state`), the valve at
-``strut.orifice_area`` clipped into ``[orifice_area_min, orifice_area_max]``.
-With randomization, the scenario knobs are drawn uniformly from their ranges
-with ``np_random`` at every reset.
-
-## Episode End
-
-* Termination: the drop has settled.  After first contact and the end of the
-  first compression, the ground force stays within ``±SETTLING_BAND·W`` of its
-  static value ``(1 − λ)·W`` and ``|stroke rate| ≤ SETTLING_BAND·v₀`` for
-  :data:`SETTLE_HOLD` (0.1 s) in a row (``SETTLING_BAND`` is
-  :data:`gear_env.metrics.SETTLING_BAND`, 5 %).
-* Truncation: only by the registered ``max_episode_steps`` (1500 steps, the
-  default preset's ``duration`` at 1 ms) through Gymnasium's ``TimeLimit``; a
-  ``config`` of another duration wants ``gym.make(..., max_episode_steps=n)``
-  with its own ``n = duration / time_step``;
-  :class:`DropTestEnv` itself never truncates, :class:`DropTestVectorEnv`
-  truncates itself at its ``max_episode_steps``.
-* A non-finite state raises ``FloatingPointError`` naming the state; no NaN
-  observation is ever returned.
-
-## Information
-
-Every ``reset`` and ``step``, SI: ``time`` (s), ``stroke`` (m), ``stroke_rate``
-(m/s), ``strut_force`` (N), ``ground_force`` (N), ``orifice_area`` (m²),
-``gas_pressure`` (Pa).  On a terminating step, and on every step at or after
-``config.duration``, also ``metrics``: :func:`gear_env.metrics.drop_metrics`
-of the episode so far (the environment records stroke, stroke rate, strut and
-ground force and tire deflection every step).
-
-## Arguments
-
-```python
-import gymnasium as gym
-import gear_env
-
-env = gym.make("gear_env/DropTest-v0", sink_rate_range=(2.4, 3.7), lift_ratio_range=(0.0, 1.0))
-obs, info = env.reset(seed=0, options={"sink_rate": 3.0})
-obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
-
-envs = gym.make_vec("gear_env/DropTest-v0", num_envs=1024)  # DropTestVectorEnv, self-truncating
-```
-
-* ``config``: a :class:`gear_env.params.DropTestConfig`, default
-  :data:`gear_env.presets.F15_DROP_TEST`.
-* ``render_mode``: ``None``, ``"rgb_array"`` or ``"human"``.
-* Scenario randomization, each ``None`` (default: the config's value) or a
-  ``(low, high)`` pair drawn uniformly at every reset:
-  ``sink_rate_range`` (m/s), ``sprung_mass_scale_range`` (factor on
-  ``drop.sprung_mass``), ``lift_ratio_range`` (-), ``friction_coefficient_range``
-  (-), ``extended_pressure_scale_range`` (factor on ``strut.extended_pressure``).
-  Every corner of the box must give a valid config (checked at construction).
-* ``bottoming_penalty``, ``bounce_penalty``: the one-time penalties above.
-* ``reset(options=...)`` pins knobs for one episode in absolute SI values:
-  ``sink_rate`` (m/s), ``sprung_mass`` (kg), ``lift_ratio``,
-  ``friction_coefficient``, ``extended_pressure`` (Pa).  An unknown key or a
-  value that is not finite or that the config dataclasses reject raises
-  ``ValueError`` naming the key.
-
-## In service: ``gear_env/DropTest-v1``
-
-The same strut on the aircraft (MODEL.md section 8): :class:`DropTestInServiceEnv`
-and :class:`DropTestInServiceVectorEnv` over :class:`DropTestInServiceSimulator`,
-by default on :data:`gear_env.presets.F15_IN_SERVICE_DROP` (10 ft/s, no lift, at
-60 m/s forward speed on a 15 °C day).  The plant adds a check-valve rebound
-orifice, gas that exchanges heat with the wall (the paper's variable exponent),
-the day's temperature and the servicing state of the charge, a valve rate
-limit, and a wheel that touches down not rotating: spin-up drag, the axle's
-fore-aft spring-back and the friction that drag loads the bearings with.  The
-action, reward, termination and truncation are v0's.
-
-The controller sees the plant through sensors (MODEL.md 8.6,
-:mod:`gear_env.envs.sensors`): every channel one control step late, with white
-noise and a per-episode bias in its scaled units, drawn from ``np_random``
-(the same seed gives the same episode); reward, ``info`` and metrics use the
-true signals.
-
-| Num | Observation | Unit before scaling | Min | Max | noise σ | bias b |
-|-----|-------------|---------------------|-----|-----|---------|--------|
-| 0 | stroke / ``s_max`` | m | -0.5 | 1.5 | 0.001 | 0.002 |
-| 1 | stroke rate / ``v₀`` | m/s | -3 | 3 | 0.01 | 0 |
-| 2 | gas pressure / ``P₀`` | Pa | 0 | 5 | 0.0025 | 0.005 |
-| 3 | strut force / ``W₀`` | N | -5 | 10 | 0.005 | 0.01 |
-| 4 | ground force / ``W₀`` | N | 0 | 10 | 0.005 | 0.01 |
-| 5 | orifice area acting now, scaled like the action | m² | -1 | 1 | 0.01 | 0 |
-| 6 | airframe load factor ``1 − z̈₁/g`` | - | -5 | 10 | 0.02 | 0.02 |
-| 7 | peak of the *measured* ground force so far / ``W₀`` | N | 0 | 10 | - | - |
-| 8 | wheel rim speed over forward speed ``ω·R/V_x`` | - | -0.5 | 1.5 | 0.005 | 0 |
-
-* Extra arguments: ``ambient_temperature_range`` (K), ``oil_deficit_fraction_range``
-  (fraction of ``strut.extended_volume``), ``valve_time_constant_range`` (s),
-  ``horizontal_speed_range`` (m/s); ``sensors`` (a
-  :class:`gear_env.envs.sensors.SensorModel`, default :data:`IN_SERVICE_SENSORS`),
-  ``sensor_noise_scale``, ``sensor_bias_scale`` (0 switches them off),
-  ``sensor_delay`` (steps).
-* ``reset(options=...)`` also pins ``ambient_temperature`` (K), ``oil_deficit``
-  (m³), ``valve_time_constant`` (s), ``horizontal_speed`` (m/s).
-* ``info`` adds ``gas_temperature`` (K), ``wheel_speed`` (rad/s),
-  ``drag_force`` (N) and ``fore_aft_deflection`` (m); ``info["metrics"]`` adds
-  ``peak_drag_force`` (N, and ``_W``), ``spin_up_time`` (s),
-  ``peak_fore_aft_deflection`` (m), ``peak_gas_temperature`` (K) and
-  ``effective_exponent``.
-
-A controller designed for v0 reads the first eight channels
-(:meth:`baselines.controller.Controller.act`).  With every section-8 field at
-its default and the sensors off, v1 gives v0's episodes exactly.
-
-```python
-env = gym.make("gear_env/DropTest-v1", ambient_temperature_range=(233.15, 323.15))
-envs = gym.make_vec("gear_env/DropTest-v1", num_envs=1024, sensor_noise_scale=0.0)
-```
-
-## Version History
-
-* v0: initial version.
-* v1: the in-service plant and sensors above (v0 unchanged beside it).
+:class:`DropTestEnv` (its docstring is the environment's documentation: physics, spaces, reward, episode
+end, arguments), :class:`DropTestVectorEnv` and their batched core :class:`DropTestSimulator`; in service
+(``gear_env/DropTest-v1``), :class:`DropTestInServiceEnv`, :class:`DropTestInServiceVectorEnv` and
+:class:`DropTestInServiceSimulator`.
 """
 
 import math
@@ -230,7 +39,7 @@ KNOB_RANGES = {
     "extended_pressure": "extended_pressure_scale_range",
 }
 
-#: Names of the observation entries (see the module's table).
+#: Names of the observation entries (see :class:`DropTestEnv`'s table).
 OBSERVATION = (
     "stroke",
     "stroke_rate",
@@ -475,7 +284,7 @@ def _with_knob(config: DropTestConfig, name: str, value: float) -> DropTestConfi
 
 
 def observation_scales(config: DropTestConfig, sink_rate_range=None) -> dict:
-    """The fixed sensor calibration of the observation (see the module's table), in SI.
+    """The fixed sensor calibration of the observation (see :class:`DropTestEnv`'s table), in SI.
 
     ``stroke`` (``strut.max_stroke``, m), ``stroke_rate`` (``v₀``, m/s: the touchdown
     speed at the top of ``sink_rate_range``, or of the config's sink rate, at least
@@ -662,15 +471,153 @@ class DropTestSimulator(Simulator):
 
 
 class DropTestEnv(GearEnv):
-    """One semi-active drop test; see the module documentation for spaces, reward and episode end.
+    """One semi-active drop test, ``gear_env/DropTest-v0``.
 
-    Args:
-        config: the drop test (:data:`gear_env.presets.F15_DROP_TEST` by default).
-        render_mode: ``None``, ``"rgb_array"`` or ``"human"``.
-        sink_rate_range, sprung_mass_scale_range, lift_ratio_range,
-            friction_coefficient_range, extended_pressure_scale_range: scenario
-            randomization, ``None`` or ``(low, high)``.
-        bottoming_penalty, bounce_penalty: one-time reward penalties (1.0, 0.5).
+    ## Description
+
+    A two-mass drop test of an F-15-like nose-gear oleo-pneumatic strut
+    (MODEL.md section 3, after Beachkofski 1999).  The sprung mass ``M`` (the
+    airframe's share) and the unsprung mass ``m`` (wheel, axle, piston) fall at the
+    sink rate onto a linear tire; the strut between them is a polytropic gas spring,
+    an orifice damper, seal friction and end stops.  The agent is the semi-active
+    valve: every ``time_step`` (1 ms) it sets the orifice area, which reaches the
+    orifice through a first-order valve lag (``strut.valve_time_constant``, 2 ms).
+    The goal is the smallest peak ground force: the passive orifice of the preset
+    peaks at about 2.96 W, the physical floor (:func:`gear_env.metrics.ideal_peak_force`)
+    is about 2.03 W.
+
+    Physics, integration and figures of merit are the package's own
+    (:func:`gear_env.physics.drop.drop_forces`, :func:`gear_env.physics.integrate.advance_members`,
+    :func:`gear_env.metrics.drop_metrics`): a constant action given in float64 reproduces
+    :func:`gear_env.simulate.drop_test` with the constant schedule of its area
+    (``orifice=lambda t, s: area``) exactly (a float32 action is the float32 nearest it: the orifice area moves
+    by a part in 10⁸).  A fixed ``orifice=area`` has no valve, so it is the same run only where the valve
+    starts at that area (``strut.orifice_area``) or has no lag.
+
+    :class:`DropTestSimulator` is the batched core (state, reward, observation,
+    termination); :class:`DropTestEnv` is one drop, :class:`DropTestVectorEnv`
+    runs ``num_envs`` drops in one integrator call.
+
+    ## Action Space
+
+    ``Box(-1, 1, (1,), float32)``, linear in orifice area:
+
+    | Num | Action | Min (-1) | Max (+1) |
+    |-----|--------|----------|----------|
+    | 0 | commanded orifice area (m²) | ``strut.orifice_area_min`` (1.29e-5) | ``strut.orifice_area_max`` (2.58e-4) |
+
+    (The preset's 0.02 in² and 0.4 in².)
+
+    Actions outside ``[-1, 1]`` are clipped.  A NaN or infinite action raises
+    ``ValueError`` and leaves the environment exactly as it was.
+
+    ## Observation Space
+
+    ``Box(low, high, (8,), float32)``: what sensors on a real gear give, scaled to
+    order one and clipped to the bounds.  ``W₀``, ``P₀`` and ``v₀`` are fixed per
+    environment (sensor calibration to the nominal ``config``): ``W₀ = (M + m)·g``,
+    ``P₀ = M·g/A_a`` (the static gas pressure without lift), ``v₀`` the touchdown
+    speed at the top of the sink-rate range (at least 0.5 m/s).
+
+    | Num | Observation | Unit before scaling | Min | Max |
+    |-----|-------------|---------------------|-----|-----|
+    | 0 | stroke / ``strut.max_stroke`` (stroke transducer) | m | -0.5 | 1.5 |
+    | 1 | stroke rate / ``v₀`` | m/s | -3 | 3 |
+    | 2 | gas pressure / ``P₀`` (pressure transducer) | Pa | 0 | 5 |
+    | 3 | strut force / ``W₀`` (strut load cell) | N | -5 | 10 |
+    | 4 | ground force / ``W₀`` (tire load cell / force plate) | N | 0 | 10 |
+    | 5 | orifice area acting now, scaled like the action | m² | -1 | 1 |
+    | 6 | airframe load factor ``1 − z̈₁/g`` (accelerometer on the sprung mass) | - | -5 | 10 |
+    | 7 | peak ground force so far / ``W₀`` (makes the reward Markov at the nominal weight) | N | 0 | 10 |
+
+    ## Rewards
+
+    With ``W = (M + m)·g`` of the episode's drop and ``P_k`` the largest ground
+    force seen up to step ``k``, every step gives ``−(P_k − P_{k−1})/W``, so the
+    undiscounted return is ``−peak ground force / W``: exactly the figure the
+    gear is sized for, with credit given on the step that raises it.  Two
+    one-time penalties add to it:
+
+    * ``−bottoming_penalty`` (1.0) the first time the stroke passes
+      ``strut.max_stroke``: a real strut bottoming hits metal, a structural load
+      the stiff stop model of this core represents only roughly; without the
+      penalty a policy could lean on that chosen stop.
+    * ``−bounce_penalty`` (0.5) the first time the tire leaves the ground after
+      first contact: a bounce loses braking and steering and brings a second
+      impact, which the peak force alone would not punish.  With lift equal to
+      the weight (FAR 25.473) the rebound usually lifts the wheel off whatever the
+      valve does, so there it is a near-constant offset.
+
+    These are the ``bottomed`` and ``bounced`` flags of ``info["metrics"]``.
+
+    ## Starting State
+
+    The tire ``drop.drop_height`` above the ground, both masses at the sink rate,
+    the strut on its extension stop holding the preload
+    (:func:`gear_env.physics.drop.drop_initial_state`), the valve at
+    ``strut.orifice_area`` clipped into ``[orifice_area_min, orifice_area_max]``.
+    With randomization, the scenario knobs are drawn uniformly from their ranges
+    with ``np_random`` at every reset.
+
+    ## Episode End
+
+    * Termination: the drop has settled.  After first contact and the end of the
+      first compression, the ground force stays within ``±SETTLING_BAND·W`` of its
+      static value ``(1 − λ)·W`` and ``|stroke rate| ≤ SETTLING_BAND·v₀`` for
+      :data:`SETTLE_HOLD` (0.1 s) in a row (``SETTLING_BAND`` is
+      :data:`gear_env.metrics.SETTLING_BAND`, 5 %).
+    * Truncation: only by the registered ``max_episode_steps`` (1500 steps, the
+      default preset's ``duration`` at 1 ms) through Gymnasium's ``TimeLimit``; a
+      ``config`` of another duration wants ``gym.make(..., max_episode_steps=n)``
+      with its own ``n = duration / time_step``;
+      :class:`DropTestEnv` itself never truncates, :class:`DropTestVectorEnv`
+      truncates itself at its ``max_episode_steps``.
+    * A non-finite state raises ``FloatingPointError`` naming the state; no NaN
+      observation is ever returned.
+
+    ## Information
+
+    Every ``reset`` and ``step``, SI: ``time`` (s), ``stroke`` (m), ``stroke_rate``
+    (m/s), ``strut_force`` (N), ``ground_force`` (N), ``orifice_area`` (m²),
+    ``gas_pressure`` (Pa).  On a terminating step, and on every step at or after
+    ``config.duration``, also ``metrics``: :func:`gear_env.metrics.drop_metrics`
+    of the episode so far (the environment records stroke, stroke rate, strut and
+    ground force and tire deflection every step).
+
+    ## Arguments
+
+    ```python
+    import gymnasium as gym
+    import gear_env
+
+    env = gym.make("gear_env/DropTest-v0", sink_rate_range=(2.4, 3.7), lift_ratio_range=(0.0, 1.0))
+    obs, info = env.reset(seed=0, options={"sink_rate": 3.0})
+    obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+
+    envs = gym.make_vec("gear_env/DropTest-v0", num_envs=1024)  # DropTestVectorEnv, self-truncating
+    ```
+
+    * ``config``: a :class:`gear_env.params.DropTestConfig`, default
+      :data:`gear_env.presets.F15_DROP_TEST`.
+    * ``render_mode``: ``None``, ``"rgb_array"`` or ``"human"``.
+    * Scenario randomization, each ``None`` (default: the config's value) or a
+      ``(low, high)`` pair drawn uniformly at every reset:
+      ``sink_rate_range`` (m/s), ``sprung_mass_scale_range`` (factor on
+      ``drop.sprung_mass``), ``lift_ratio_range`` (-), ``friction_coefficient_range``
+      (-), ``extended_pressure_scale_range`` (factor on ``strut.extended_pressure``).
+      Every corner of the box must give a valid config (checked at construction).
+    * ``bottoming_penalty``, ``bounce_penalty``: the one-time penalties above.
+    * ``reset(options=...)`` pins knobs for one episode in absolute SI values:
+      ``sink_rate`` (m/s), ``sprung_mass`` (kg), ``lift_ratio``,
+      ``friction_coefficient``, ``extended_pressure`` (Pa).  An unknown key or a
+      value that is not finite or that the config dataclasses reject raises
+      ``ValueError`` naming the key.
+
+    ## Version History
+
+    * v0: initial version.
+    * v1: the in-service plant and sensors above (v0 unchanged beside it).
+
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
@@ -838,15 +785,77 @@ class DropTestInServiceSimulator(DropTestSimulator):
 
 
 class DropTestInServiceEnv(DropTestEnv):
-    """One in-service drop test (``gear_env/DropTest-v1``); see the module documentation's *In service* section.
+    """One in-service drop test, ``gear_env/DropTest-v1``.
 
-    Every argument of :class:`DropTestEnv` is taken too.
+    ## Description
 
-    Args:
-        config: the drop (:data:`gear_env.presets.F15_IN_SERVICE_DROP` by default).
-        ambient_temperature_range, oil_deficit_fraction_range, valve_time_constant_range, horizontal_speed_range:
-            in-service randomization, ``None`` or ``(low, high)``, beside v0's ranges.
-        sensors, sensor_noise_scale, sensor_bias_scale, sensor_delay: the sensors (MODEL.md 8.6).
+    The strut of :class:`DropTestEnv` on the aircraft (MODEL.md section 8), by
+    default on :data:`gear_env.presets.F15_IN_SERVICE_DROP` (10 ft/s, no lift, at
+    60 m/s forward speed on a 15 °C day).  The plant adds a check-valve rebound
+    orifice, gas that exchanges heat with the wall (the paper's variable exponent),
+    the day's temperature and the servicing state of the charge, a valve rate
+    limit, and a wheel that touches down not rotating: spin-up drag, the axle's
+    fore-aft spring-back and the friction that drag loads the bearings with.
+    :class:`DropTestInServiceVectorEnv` runs ``num_envs`` of them over
+    :class:`DropTestInServiceSimulator`.
+
+    ## Action Space, Rewards, Starting State, Episode End
+
+    As :class:`DropTestEnv`'s (``gear_env/DropTest-v0``).
+
+    ## Observation Space
+
+    ``Box(low, high, (9,), float32)``. The controller sees the plant through sensors (MODEL.md 8.6,
+    :mod:`gear_env.envs.sensors`): every channel one control step late, with white
+    noise and a per-episode bias in its scaled units, drawn from ``np_random``
+    (the same seed gives the same episode); reward, ``info`` and metrics use the
+    true signals.
+
+    | Num | Observation | Unit before scaling | Min | Max | noise σ | bias b |
+    |-----|-------------|---------------------|-----|-----|---------|--------|
+    | 0 | stroke / ``s_max`` | m | -0.5 | 1.5 | 0.001 | 0.002 |
+    | 1 | stroke rate / ``v₀`` | m/s | -3 | 3 | 0.01 | 0 |
+    | 2 | gas pressure / ``P₀`` | Pa | 0 | 5 | 0.0025 | 0.005 |
+    | 3 | strut force / ``W₀`` | N | -5 | 10 | 0.005 | 0.01 |
+    | 4 | ground force / ``W₀`` | N | 0 | 10 | 0.005 | 0.01 |
+    | 5 | orifice area acting now, scaled like the action | m² | -1 | 1 | 0.01 | 0 |
+    | 6 | airframe load factor ``1 − z̈₁/g`` | - | -5 | 10 | 0.02 | 0.02 |
+    | 7 | peak of the *measured* ground force so far / ``W₀`` | N | 0 | 10 | - | - |
+    | 8 | wheel rim speed over forward speed ``ω·R/V_x`` | - | -0.5 | 1.5 | 0.005 | 0 |
+
+    A controller designed for v0 reads the first eight channels
+    (:meth:`baselines.controller.Controller.act`).  With every section-8 field at
+    its default and the sensors off, v1 gives v0's episodes exactly.
+
+    ## Information
+
+    v0's keys, and ``gas_temperature`` (K), ``wheel_speed`` (rad/s),
+    ``drag_force`` (N) and ``fore_aft_deflection`` (m); ``info["metrics"]`` adds
+    ``peak_drag_force`` (N, and ``_W``), ``spin_up_time`` (s),
+    ``peak_fore_aft_deflection`` (m), ``peak_gas_temperature`` (K) and
+    ``effective_exponent``.
+
+    ## Arguments
+
+    ```python
+    import gymnasium as gym
+    import gear_env
+
+    env = gym.make("gear_env/DropTest-v1", ambient_temperature_range=(233.15, 323.15))
+    envs = gym.make_vec("gear_env/DropTest-v1", num_envs=1024, sensor_noise_scale=0.0)
+    ```
+
+    Every argument of :class:`DropTestEnv`, with ``config`` defaulting to
+    :data:`gear_env.presets.F15_IN_SERVICE_DROP`, and:
+
+    * ``ambient_temperature_range`` (K), ``oil_deficit_fraction_range``
+      (fraction of ``strut.extended_volume``), ``valve_time_constant_range`` (s),
+      ``horizontal_speed_range`` (m/s): in-service randomization, ``None`` or ``(low, high)``;
+    * ``sensors`` (a :class:`gear_env.envs.sensors.SensorModel`, default :data:`IN_SERVICE_SENSORS`),
+      ``sensor_noise_scale``, ``sensor_bias_scale`` (0 switches them off),
+      ``sensor_delay`` (steps).
+    * ``reset(options=...)`` also pins ``ambient_temperature`` (K), ``oil_deficit``
+      (m³), ``valve_time_constant`` (s), ``horizontal_speed`` (m/s).
     """
 
     Simulator = DropTestInServiceSimulator

@@ -1,153 +1,9 @@
 """Actuator-driven nose-gear retraction as Gymnasium environments.
 
-## Description
-
-The F-15-like nose gear of MODEL.md section 6 swings forward about its
-trunnion from the down-lock (``θ = 0``) to the up-lock (``θ_up``, 95°), pulled
-by the servo-hydraulic actuator of section 5 (compressible oil column,
-leakage, relief valve at the supply pressure) against gravity at a nose-up
-pitch and load factor, the air drag of leg and wheel and hinge friction.  The
-agent is the servo valve: every ``time_step`` (10 ms) it sets the spool signal
-``x``.  The task is the paper's: follow the force–displacement path
-``F_ref(y)`` of a constant-velocity retraction finishing in
-``nominal_time`` (7 s), computed from the geometry and the episode's flight
-condition (:func:`gear_env.physics.retraction.reference_path`; a measured
-``config.reference_table`` replaces it), reach the up-lock, and keep the peak
-actuator load down.  Full input (``x = 1``) reaches the up-lock of the preset in
-6.37 s with a peak of 8.94 kN against the path's 3.90 to 9.24 kN.
-
-Physics and integration are the package's own
-(:func:`gear_env.physics.retraction.retraction_derivatives`,
-:func:`gear_env.physics.integrate.advance_members`): the environment with the same
-inputs reproduces :func:`gear_env.simulate.retraction` (mode ``"actuator"``).
-
-:class:`RetractionSimulator` is the batched core (state, reward, observation,
-termination); :class:`RetractionEnv` is one retraction,
-:class:`RetractionVectorEnv` runs ``num_envs`` in one integrator call.
-
-## Action Space
-
-``Box(-1, 1, (1,), float32)``:
-
-| Num | Action | Min | Max |
-|-----|--------|-----|-----|
-| 0 | servo (spool) signal ``x``, held over the step | -1 (full reverse) | 1 (full open, retracting) |
-
-Actions outside ``[-1, 1]`` are clipped.  A NaN or infinite action raises
-``ValueError`` and leaves the environment exactly as it was.
-
-## Observation Space
-
-``Box(low, high, (11,), float32)``, sensors scaled to order one and clipped to
-the bounds.  The scales are fixed per environment (calibration to the nominal
-``config``): ``θ_up``; ``ω₀ = θ_up / nominal_time``; ``y_up`` the full stroke
-``ℓ(0) − ℓ(θ_up)`` (0.42 m); ``F₀ = max F_ref`` of the nominal path (9.24 kN);
-``P_s`` the nominal supply pressure (3,000 psi).
-
-| Num | Observation | Unit before scaling | Min | Max |
-|-----|-------------|---------------------|-----|-----|
-| 0 | leg angle / ``θ_up`` (resolver) | rad | -0.5 | 1.5 |
-| 1 | leg angle rate / ``ω₀`` | rad/s | -5 | 5 |
-| 2 | actuator stroke ``y`` / ``y_up`` (LVDT) | m | -0.5 | 1.5 |
-| 3 | actuator force / ``F₀`` (load cell, positive pulling) | N | -3 | 3 |
-| 4 | load pressure / ``P_s`` (pressure transducers) | Pa | -1.5 | 1.5 |
-| 5 | ``F_ref(y)`` / ``F₀`` | N | -3 | 3 |
-| 6–8 | preview ``F_ref(y + f·y_up)`` / ``F₀``, ``f`` = 0.02, 0.05, 0.1 (:data:`PREVIEW`) | N | -3 | 3 |
-| 9 | time / ``nominal_time`` (makes the time bonus Markov) | s | 0 | 2 |
-| 10 | peak ``|F|`` so far / ``F₀`` (the peak penalty Markov at the nominal loads) | N | 0 | 3 |
-
-## Rewards
-
-With ``F`` the actuator force and ``F₀`` as above, each step gives the sum of:
-
-* tracking, ``−tracking_weight·((F − F_ref(y)) / (TRACKING_BAND·F₀))²·Δt/nominal_time``:
-  the task itself, a force profile that a structure and an actuator are
-  designed for; normalized so that an RMS error of ``TRACKING_BAND`` (10 %) of
-  the path's peak over the nominal time costs ``tracking_weight`` (1).
-* peak load, ``−peak_penalty·(max(P_k, F_lim) − max(P_{k−1}, F_lim))/F₀`` with
-  ``P_k`` the largest ``|F|`` so far and ``F_lim = peak_limit·max F_ref`` of the
-  episode's path (``peak_limit`` 1.1): the actuator and its attachments are
-  sized for a limit load, and an average tracking error would trade a short
-  spike (a pressure surge of the stiff oil column after a sudden valve
-  command, or a slam into the up-lock) for a small gain elsewhere.  Over an
-  episode it sums to ``−peak_penalty·(peak − F_lim)⁺/F₀`` (``peak_penalty`` 5).
-* up-lock bonus, once, on reaching ``θ_up``: ``uplock_bonus`` (1) if at or
-  before ``nominal_time``, falling linearly to 0 at ``config.duration``: the
-  gear must stow (a stall or a crawl tracks part of the path but fails the
-  mission), and a smooth decay instead of a cliff at 7 s keeps the trade
-  between a little early and a little late graded.
-
-## Starting State
-
-At rest on the down-lock with no load pressure
-(:func:`gear_env.physics.retraction.retraction_initial_state`), the servo at 0.
-With randomization, the scenario knobs are drawn uniformly from their ranges
-with ``np_random`` at every reset; the path ``F_ref`` is the episode's.
-
-## Episode End
-
-* Termination: the leg reaches the up-lock, ``θ ≥ θ_up`` (the physical end of
-  the task; the lock engages).
-* Truncation: only by the registered ``max_episode_steps`` (1200 steps, the
-  default preset's ``duration`` at 10 ms) through Gymnasium's ``TimeLimit``; a
-  ``config`` of another duration wants ``gym.make(..., max_episode_steps=n)``
-  with its own ``n``;
-  :class:`RetractionEnv` itself never truncates, :class:`RetractionVectorEnv`
-  truncates itself at its ``max_episode_steps``.
-* A non-finite state raises ``FloatingPointError`` naming the state; no NaN
-  observation is ever returned.
-
-## Information
-
-Every ``reset`` and ``step``, SI: ``time`` (s), ``angle`` (rad),
-``angle_rate`` (rad/s), ``actuator_stroke`` (m), ``actuator_force`` (N),
-``reference_force`` (N, ``F_ref`` at the stroke), ``load_pressure`` (Pa),
-``servo_input`` (-, held over the last step).  On a terminating step, and on
-every step at or after ``config.duration``, also ``metrics``: those of
-:func:`gear_env.simulate.retraction` over the episode (``retraction_time`` (s,
-NaN if not reached), ``reached_uplock``, ``peak_actuator_force`` (N),
-``final_angle`` (rad), ``retraction_work`` (J)) plus ``force_rms_error`` (N,
-RMS of ``F − F_ref(y)`` over the samples) and ``peak_pressure`` (Pa, largest
-``|P_L|``).
-
-## Arguments
-
-```python
-import gymnasium as gym
-import gear_env
-
-env = gym.make("gear_env/Retraction-v0", load_factor_range=(0.8, 2.0), airspeed_range=(60.0, 100.0))
-obs, info = env.reset(seed=0, options={"pitch_attitude": 0.1})
-obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
-
-envs = gym.make_vec("gear_env/Retraction-v0", num_envs=1024)  # RetractionVectorEnv, self-truncating
-```
-
-* ``config``: a :class:`gear_env.params.RetractionConfig`, default
-  :data:`gear_env.presets.F15_RETRACTION`.
-* ``render_mode``: ``None``, ``"rgb_array"`` or ``"human"``.
-* Scenario randomization, each ``None`` (default: the config's value) or a
-  ``(low, high)`` pair drawn uniformly at every reset:
-  ``pitch_attitude_range`` (rad), ``load_factor_range`` (-), ``airspeed_range``
-  (m/s), ``hinge_friction_scale_range`` (factor on both hinge friction
-  torques), ``supply_pressure_range`` (Pa).  Every corner of the box must give
-  a valid config (checked at construction).
-* ``tracking_weight``, ``peak_penalty``, ``peak_limit``, ``uplock_bonus``: the reward above.
-* ``reset(options=...)`` pins knobs for one episode: ``pitch_attitude`` (rad),
-  ``load_factor``, ``airspeed`` (m/s), ``hinge_friction_scale`` (-),
-  ``supply_pressure`` (Pa).  An unknown key or a value that is not finite or
-  that the config dataclasses reject raises ``ValueError`` naming the key.
-
-Every randomized reset computes the episode's path (about 2.5 ms); the
-nominal config's is computed once.
-
-## Version History
-
-* v0: initial version.
-* v1 (``gear_env/Retraction-v1``, :class:`RetractionInServiceEnv`, :class:`RetractionInServiceVectorEnv`): the
-  retraction in service (MODEL.md section 9, :data:`gear_env.presets.F15_RETRACTION_IN_SERVICE`): the up-lock
-  hook latches and holds the leg, the actuator's chambers follow the stroke, the piston weighs; a reward term
-  on the hook's load above its design limit; the episode ends once the hook holds a still leg.
+:class:`RetractionEnv` (its docstring is the environment's documentation: physics, spaces, reward, episode
+end, arguments), :class:`RetractionVectorEnv` and their batched core :class:`RetractionSimulator`; in
+service (``gear_env/Retraction-v1``), :class:`RetractionInServiceEnv`, :class:`RetractionInServiceVectorEnv`
+and :class:`RetractionInServiceSimulator`.
 """
 
 import functools
@@ -392,7 +248,8 @@ def episode_path(config: RetractionConfig):
 
 
 def observation_scales(config: RetractionConfig) -> dict:
-    """The fixed sensor calibration of the observation (see the module's table), in SI, from the nominal ``config``.
+    """The fixed sensor calibration of the observation (see :class:`RetractionEnv`'s table), in SI, from the
+    nominal ``config``.
 
     ``angle`` (``θ_up``, rad), ``angle_rate`` (``ω₀ = θ_up / nominal_time``, rad/s),
     ``stroke`` (``y_up``, the nominal path's full stroke, m), ``force`` (``F₀ = max |F_ref|``
@@ -413,7 +270,7 @@ def observation_scales(config: RetractionConfig) -> dict:
 class RetractionSimulator(Simulator):
     """``N`` retractions advanced together: the one place wiring physics, reward, observation and termination.
 
-    Arrays (one row per member): ``state`` ``(N, 4)`` in
+    Arrays (one row per member): ``state`` ``(N, 6)`` in
     :data:`gear_env.physics.retraction.RETRACTION_STATE` layout, ``params``
     packed by :func:`gear_env.physics.retraction.pack_retraction`, ``command``
     ``(N, 1)`` the servo signal held over the last step, ``ref_stroke`` and
@@ -644,15 +501,157 @@ class RetractionSimulator(Simulator):
 
 
 class RetractionEnv(GearEnv):
-    """One actuator-driven retraction; see the module documentation for spaces, reward and episode end.
+    """One actuator-driven retraction, ``gear_env/Retraction-v0``.
 
-    Args:
-        config: the retraction (:data:`gear_env.presets.F15_RETRACTION` by default).
-        render_mode: ``None``, ``"rgb_array"`` or ``"human"``.
-        pitch_attitude_range, load_factor_range, airspeed_range,
-            hinge_friction_scale_range, supply_pressure_range: scenario
-            randomization, ``None`` or ``(low, high)``.
-        tracking_weight, peak_penalty, peak_limit, uplock_bonus: the reward (1, 5, 1.1, 1).
+    ## Description
+
+    The F-15-like nose gear of MODEL.md section 6 swings forward about its
+    trunnion from the down-lock (``θ = 0``) to the up-lock (``θ_up``, 95°), pulled
+    by the servo-hydraulic actuator of section 5 (compressible oil column,
+    leakage, relief valve at the supply pressure) against gravity at a nose-up
+    pitch and load factor, the air drag of leg and wheel and hinge friction.  The
+    agent is the servo valve: every ``time_step`` (10 ms) it sets the spool signal
+    ``x``.  The task is the paper's: follow the force–displacement path
+    ``F_ref(y)`` of a constant-velocity retraction finishing in
+    ``nominal_time`` (7 s), computed from the geometry and the episode's flight
+    condition (:func:`gear_env.physics.retraction.reference_path`; a measured
+    ``config.reference_table`` replaces it), reach the up-lock, and keep the peak
+    actuator load down.  Full input (``x = 1``) reaches the up-lock of the preset in
+    6.37 s with a peak of 8.94 kN against the path's 3.90 to 9.24 kN.
+
+    Physics and integration are the package's own
+    (:func:`gear_env.physics.retraction.retraction_derivatives`,
+    :func:`gear_env.physics.integrate.advance_members`): the environment with the same
+    inputs reproduces :func:`gear_env.simulate.retraction` (mode ``"actuator"``).
+
+    :class:`RetractionSimulator` is the batched core (state, reward, observation,
+    termination); :class:`RetractionEnv` is one retraction,
+    :class:`RetractionVectorEnv` runs ``num_envs`` in one integrator call.
+
+    ## Action Space
+
+    ``Box(-1, 1, (1,), float32)``:
+
+    | Num | Action | Min | Max |
+    |-----|--------|-----|-----|
+    | 0 | servo (spool) signal ``x``, held over the step | -1 (full reverse) | 1 (full open, retracting) |
+
+    Actions outside ``[-1, 1]`` are clipped.  A NaN or infinite action raises
+    ``ValueError`` and leaves the environment exactly as it was.
+
+    ## Observation Space
+
+    ``Box(low, high, (11,), float32)``, sensors scaled to order one and clipped to
+    the bounds.  The scales are fixed per environment (calibration to the nominal
+    ``config``): ``θ_up``; ``ω₀ = θ_up / nominal_time``; ``y_up`` the full stroke
+    ``ℓ(0) − ℓ(θ_up)`` (0.42 m); ``F₀ = max F_ref`` of the nominal path (9.24 kN);
+    ``P_s`` the nominal supply pressure (3,000 psi).
+
+    | Num | Observation | Unit before scaling | Min | Max |
+    |-----|-------------|---------------------|-----|-----|
+    | 0 | leg angle / ``θ_up`` (resolver) | rad | -0.5 | 1.5 |
+    | 1 | leg angle rate / ``ω₀`` | rad/s | -5 | 5 |
+    | 2 | actuator stroke ``y`` / ``y_up`` (LVDT) | m | -0.5 | 1.5 |
+    | 3 | actuator force / ``F₀`` (load cell, positive pulling) | N | -3 | 3 |
+    | 4 | load pressure / ``P_s`` (pressure transducers) | Pa | -1.5 | 1.5 |
+    | 5 | ``F_ref(y)`` / ``F₀`` | N | -3 | 3 |
+    | 6–8 | preview ``F_ref(y + f·y_up)`` / ``F₀``, ``f`` = 0.02, 0.05, 0.1 (:data:`PREVIEW`) | N | -3 | 3 |
+    | 9 | time / ``nominal_time`` (makes the time bonus Markov) | s | 0 | 2 |
+    | 10 | peak ``|F|`` so far / ``F₀`` (the peak penalty Markov at the nominal loads) | N | 0 | 3 |
+
+    ## Rewards
+
+    With ``F`` the actuator force and ``F₀`` as above, each step gives the sum of:
+
+    * tracking, ``−tracking_weight·((F − F_ref(y)) / (TRACKING_BAND·F₀))²·Δt/nominal_time``:
+      the task itself, a force profile that a structure and an actuator are
+      designed for; normalized so that an RMS error of ``TRACKING_BAND`` (10 %) of
+      the path's peak over the nominal time costs ``tracking_weight`` (1).
+    * peak load, ``−peak_penalty·(max(P_k, F_lim) − max(P_{k−1}, F_lim))/F₀`` with
+      ``P_k`` the largest ``|F|`` so far and ``F_lim = peak_limit·max F_ref`` of the
+      episode's path (``peak_limit`` 1.1): the actuator and its attachments are
+      sized for a limit load, and an average tracking error would trade a short
+      spike (a pressure surge of the stiff oil column after a sudden valve
+      command, or a slam into the up-lock) for a small gain elsewhere.  Over an
+      episode it sums to ``−peak_penalty·(peak − F_lim)⁺/F₀`` (``peak_penalty`` 5).
+    * up-lock bonus, once, on reaching ``θ_up``: ``uplock_bonus`` (1) if at or
+      before ``nominal_time``, falling linearly to 0 at ``config.duration``: the
+      gear must stow (a stall or a crawl tracks part of the path but fails the
+      mission), and a smooth decay instead of a cliff at 7 s keeps the trade
+      between a little early and a little late graded.
+
+    ## Starting State
+
+    At rest on the down-lock with no load pressure
+    (:func:`gear_env.physics.retraction.retraction_initial_state`), the servo at 0.
+    With randomization, the scenario knobs are drawn uniformly from their ranges
+    with ``np_random`` at every reset; the path ``F_ref`` is the episode's.
+
+    ## Episode End
+
+    * Termination: the leg reaches the up-lock, ``θ ≥ θ_up`` (the physical end of
+      the task; the lock engages).
+    * Truncation: only by the registered ``max_episode_steps`` (1200 steps, the
+      default preset's ``duration`` at 10 ms) through Gymnasium's ``TimeLimit``; a
+      ``config`` of another duration wants ``gym.make(..., max_episode_steps=n)``
+      with its own ``n``;
+      :class:`RetractionEnv` itself never truncates, :class:`RetractionVectorEnv`
+      truncates itself at its ``max_episode_steps``.
+    * A non-finite state raises ``FloatingPointError`` naming the state; no NaN
+      observation is ever returned.
+
+    ## Information
+
+    Every ``reset`` and ``step``, SI: ``time`` (s), ``angle`` (rad),
+    ``angle_rate`` (rad/s), ``actuator_stroke`` (m), ``actuator_force`` (N),
+    ``reference_force`` (N, ``F_ref`` at the stroke), ``load_pressure`` (Pa),
+    ``servo_input`` (-, held over the last step).  On a terminating step, and on
+    every step at or after ``config.duration``, also ``metrics``: those of
+    :func:`gear_env.simulate.retraction` over the episode (``retraction_time`` (s,
+    NaN if not reached), ``reached_uplock``, ``peak_actuator_force`` (N),
+    ``final_angle`` (rad), ``retraction_work`` (J)) plus ``force_rms_error`` (N,
+    RMS of ``F − F_ref(y)`` over the samples) and ``peak_pressure`` (Pa, largest
+    ``|P_L|``).
+
+    ## Arguments
+
+    ```python
+    import gymnasium as gym
+    import gear_env
+
+    env = gym.make("gear_env/Retraction-v0", load_factor_range=(0.8, 2.0), airspeed_range=(60.0, 100.0))
+    obs, info = env.reset(seed=0, options={"pitch_attitude": 0.1})
+    obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+
+    envs = gym.make_vec("gear_env/Retraction-v0", num_envs=1024)  # RetractionVectorEnv, self-truncating
+    ```
+
+    * ``config``: a :class:`gear_env.params.RetractionConfig`, default
+      :data:`gear_env.presets.F15_RETRACTION`.
+    * ``render_mode``: ``None``, ``"rgb_array"`` or ``"human"``.
+    * Scenario randomization, each ``None`` (default: the config's value) or a
+      ``(low, high)`` pair drawn uniformly at every reset:
+      ``pitch_attitude_range`` (rad), ``load_factor_range`` (-), ``airspeed_range``
+      (m/s), ``hinge_friction_scale_range`` (factor on both hinge friction
+      torques), ``supply_pressure_range`` (Pa).  Every corner of the box must give
+      a valid config (checked at construction).
+    * ``tracking_weight``, ``peak_penalty``, ``peak_limit``, ``uplock_bonus``: the reward above.
+    * ``reset(options=...)`` pins knobs for one episode: ``pitch_attitude`` (rad),
+      ``load_factor``, ``airspeed`` (m/s), ``hinge_friction_scale`` (-),
+      ``supply_pressure`` (Pa).  An unknown key or a value that is not finite or
+      that the config dataclasses reject raises ``ValueError`` naming the key.
+
+    Every randomized reset computes the episode's path (about 2.5 ms); the
+    nominal config's is computed once.
+
+    ## Version History
+
+    * v0: initial version.
+    * v1 (``gear_env/Retraction-v1``, :class:`RetractionInServiceEnv`, :class:`RetractionInServiceVectorEnv`): the
+      retraction in service (MODEL.md section 9, :data:`gear_env.presets.F15_RETRACTION_IN_SERVICE`): the up-lock
+      hook latches and holds the leg, the actuator's chambers follow the stroke, the piston weighs; a reward term
+      on the hook's load above its design limit; the episode ends once the hook holds a still leg.
+
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
@@ -769,7 +768,7 @@ class RetractionInServiceEnv(RetractionEnv):
 
     ## Observation Space
 
-    ``Box(low, high, (13,), float32)``: v0's 11 columns (the module's table; the calibration
+    ``Box(low, high, (13,), float32)``: v0's 11 columns (:class:`RetractionEnv`'s table; the calibration
     :func:`observation_scales` of the in-service preset, ``F₀`` = 9.27 kN with the piston's weight) and:
 
     | Num | Observation | Unit before scaling | Min | Max |
