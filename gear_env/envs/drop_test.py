@@ -741,7 +741,10 @@ class DropTestInServiceSimulator(DropTestSimulator):
             "horizontal_speed": horizontal_speed_range,
         }
         super().__init__(num_members, config, **v0_options)
-        self._bank = SensorBank(self.sensors, self.num_members)
+        self._bank = bank = SensorBank(self.sensors, self.num_members)
+        # What the step kernel takes, fixed for the simulator's life: asking the model at each step cost about
+        # 0.3 us of a single environment's step.
+        self._sensor_bundle = None if self.sensors.is_ideal else (bank.key, bank.bias, bank.history, bank.noise)
 
     def _setup(self, num_members, config, nominal, given_ranges, *args):
         super()._setup(num_members, config, nominal, {**given_ranges, **self._in_service_ranges}, *args)
@@ -769,10 +772,7 @@ class DropTestInServiceSimulator(DropTestSimulator):
             self._bank.start(i, episode.sensor_key, episode.sensor_bias)
 
     def _sensor_arrays(self):
-        if self.sensors.is_ideal:
-            return None
-        bank = self._bank
-        return bank.key, bank.bias, bank.history, bank.noise
+        return self._sensor_bundle
 
     def _episode_metrics(self, i, time, series):
         """:func:`gear_env.metrics.drop_metrics` with the in-service figures of member ``i``'s episode so far."""
