@@ -119,10 +119,24 @@ def test_the_environment_class_documents_itself(env):
 
 
 @pytest.mark.parametrize("env", SPECS, ids=lambda env: env.id)
+def test_the_environment_class_examples_run(env, capsys):
+    import inspect
+    import re
+    import warnings
+
+    blocks = re.findall(r"```python\n(.*?)```", inspect.getdoc(env.env_class), flags=re.S)
+    assert blocks
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)  # a -v0 id's upgrade notice
+        for block in blocks:
+            exec(compile(block, f"{env.single} docstring", "exec"), {})
+
+
+@pytest.mark.parametrize("env", SPECS, ids=lambda env: env.id)
 def test_single_and_vector_take_the_same_seeds(env):
     single = gym.make(env.id)
     vector = gym.make_vec(env.id, num_envs=2)
-    for bad in (-1, 1.5, "3", True):
+    for bad in (-1, 1.5, "3", True, np.array(5)):
         with pytest.raises(ValueError, match="non-negative int"):
             single.reset(seed=bad)
         with pytest.raises(ValueError, match="non-negative int"):

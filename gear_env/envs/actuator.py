@@ -207,7 +207,7 @@ class ActuatorSimulator(Simulator):
         config: the test (:data:`gear_env.presets.PAPER_ACTUATOR_TEST`).
         record: keep each member's trajectory for :meth:`metrics` (``24·N·capacity`` bytes).
         capacity: recorded steps allotted per member before growing.
-        actuator_model, reference, amplitude, amplitude_range, action_rate_penalty: see the module docs.
+        actuator_model, reference, amplitude, amplitude_range, action_rate_penalty: see :class:`ActuatorEnv`.
     """
 
     NAME, DEFAULT_CONFIG, STATE = "actuator test", presets.PAPER_ACTUATOR_TEST, ac.ACTUATOR_STATE

@@ -238,7 +238,9 @@ class GearVectorEnv(gym.vector.VectorEnv):
         if isinstance(seed, numbers.Integral) and not isinstance(seed, bool):
             first = check_seed("seed", seed)
             return [first + i for i in range(n)]
-        seeds = list(seed) if isinstance(seed, (list, tuple, np.ndarray)) else None
+        # A 0-d array is not a list of seeds, and the single environment refuses it too.
+        listed = isinstance(seed, (list, tuple)) or (isinstance(seed, np.ndarray) and seed.ndim == 1)
+        seeds = list(seed) if listed else None
         if seeds is None or len(seeds) != n:
             raise ValueError(f"seed must be None, a non-negative int or a list of {n} of them (or None), got {seed!r}")
         return [check_seed(f"seed[{i}]", s) for i, s in enumerate(seeds)]

@@ -318,7 +318,7 @@ class DropTestSimulator(Simulator):
             (default ``duration/time_step + 1``).
         sink_rate_range, sprung_mass_scale_range, lift_ratio_range,
             friction_coefficient_range, extended_pressure_scale_range: scenario
-            randomization (see the module docs); ``None`` keeps the config's value.
+            randomization (see :class:`DropTestEnv`); ``None`` keeps the config's value.
         bottoming_penalty, bounce_penalty: one-time reward penalties.
     """
 
@@ -616,7 +616,8 @@ class DropTestEnv(GearEnv):
     ## Version History
 
     * v0: initial version.
-    * v1: the in-service plant and sensors above (v0 unchanged beside it).
+    * v1 (``gear_env/DropTest-v1``, :class:`DropTestInServiceEnv`): the in-service plant and sensors (v0
+      unchanged beside it).
 
     """
 
@@ -742,8 +743,8 @@ class DropTestInServiceSimulator(DropTestSimulator):
         }
         super().__init__(num_members, config, **v0_options)
         self._bank = bank = SensorBank(self.sensors, self.num_members)
-        # What the step kernel takes, fixed for the simulator's life: asking the model at each step cost about
-        # 0.3 us of a single environment's step.
+        # What the step kernel takes, fixed for the simulator's life: asking the model at each step cost 0.1-0.3 us
+        # of a single environment's step.
         self._sensor_bundle = None if self.sensors.is_ideal else (bank.key, bank.bias, bank.history, bank.noise)
 
     def _setup(self, num_members, config, nominal, given_ranges, *args):
@@ -799,9 +800,14 @@ class DropTestInServiceEnv(DropTestEnv):
     :class:`DropTestInServiceVectorEnv` runs ``num_envs`` of them over
     :class:`DropTestInServiceSimulator`.
 
-    ## Action Space, Rewards, Starting State, Episode End
+    ## Action Space, Rewards, Episode End
 
     As :class:`DropTestEnv`'s (``gear_env/DropTest-v0``).
+
+    ## Starting State
+
+    As :class:`DropTestEnv`'s, and each reset also draws the episode's sensor noise key and per-channel biases
+    from ``np_random`` (:meth:`gear_env.envs.sensors.SensorModel.draw`).
 
     ## Observation Space
 
@@ -842,6 +848,10 @@ class DropTestInServiceEnv(DropTestEnv):
     import gear_env
 
     env = gym.make("gear_env/DropTest-v1", ambient_temperature_range=(233.15, 323.15))
+    obs, info = env.reset(seed=0)
+    obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    print(info["gas_temperature"], info["wheel_speed"], info["drag_force"])
+
     envs = gym.make_vec("gear_env/DropTest-v1", num_envs=1024, sensor_noise_scale=0.0)
     ```
 

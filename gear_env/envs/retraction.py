@@ -284,8 +284,8 @@ class RetractionSimulator(Simulator):
         capacity: recorded steps allotted per member before growing.
         pitch_attitude_range, load_factor_range, airspeed_range,
             hinge_friction_scale_range, supply_pressure_range: scenario
-            randomization (see the module docs); ``None`` keeps the config's value.
-        tracking_weight, peak_penalty, peak_limit, uplock_bonus: the reward (module docs).
+            randomization (see :class:`RetractionEnv`); ``None`` keeps the config's value.
+        tracking_weight, peak_penalty, peak_limit, uplock_bonus: the reward (see :class:`RetractionEnv`).
     """
 
     NAME, DEFAULT_CONFIG, STATE = "retraction", presets.F15_RETRACTION, rt.RETRACTION_STATE
@@ -739,7 +739,7 @@ class RetractionInServiceEnv(RetractionEnv):
 
     ## Description
 
-    ``Retraction-v0``'s nose gear and actuator (see the module) with the three pieces MODEL.md section 9 adds,
+    ``Retraction-v0``'s nose gear and actuator (:class:`RetractionEnv`) with the three pieces MODEL.md section 9 adds,
     all on in :data:`gear_env.presets.F15_RETRACTION_IN_SERVICE` (**chosen** values,
     :class:`gear_env.params.RetractionGeometry`):
 
