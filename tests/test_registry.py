@@ -1,6 +1,9 @@
 """The registry of environment facts: complete, consistent with Gymnasium's registry and with the environments."""
 
 import importlib
+import inspect
+import re
+import warnings
 
 import gymnasium as gym
 import numpy as np
@@ -107,8 +110,6 @@ DOC_SECTIONS = ("## Description", "## Observation Space", "## Arguments", "| Num
 
 @pytest.mark.parametrize("env", SPECS, ids=lambda env: env.id)
 def test_the_environment_class_documents_itself(env):
-    import inspect
-
     doc = inspect.getdoc(env.env_class)
     missing = [section for section in DOC_SECTIONS if section not in doc]
     assert not missing, f"{env.single}'s docstring lacks {missing}"
@@ -119,11 +120,7 @@ def test_the_environment_class_documents_itself(env):
 
 
 @pytest.mark.parametrize("env", SPECS, ids=lambda env: env.id)
-def test_the_environment_class_examples_run(env, capsys):
-    import inspect
-    import re
-    import warnings
-
+def test_the_environment_class_examples_run(env, capsys):  # capsys: the examples print
     blocks = re.findall(r"```python\n(.*?)```", inspect.getdoc(env.env_class), flags=re.S)
     assert blocks
     with warnings.catch_warnings():

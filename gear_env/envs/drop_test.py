@@ -326,6 +326,9 @@ class DropTestSimulator(Simulator):
     KNOBS, KNOB_RANGES, INFO_KEYS, RECORD, OBS_LOW, OBS_HIGH = KNOBS, KNOB_RANGES, INFO_KEYS, RECORD, OBS_LOW, OBS_HIGH
     # float64 copies for the kernel.
     _low, _high = OBS_LOW.astype(np.float64), OBS_HIGH.astype(np.float64)
+    #: What the step kernel takes for the sensors: ``None``, the laboratory drop's are perfect (the in-service
+    #: simulator sets the arrays of its :class:`~gear_env.envs.sensors.SensorBank`).
+    _sensor_arrays = None
 
     def __init__(
         self,
@@ -422,12 +425,8 @@ class DropTestSimulator(Simulator):
             self._bad,
             self._low,
             self._high,
-            self._sensor_arrays(),
+            self._sensor_arrays,
         )
-
-    def _sensor_arrays(self):
-        """``None``: the laboratory drop's sensors are perfect."""
-        return None
 
     def _episode_metrics(self, i, time, series):
         """:func:`gear_env.metrics.drop_metrics` of member ``i``'s episode so far."""
@@ -745,7 +744,7 @@ class DropTestInServiceSimulator(DropTestSimulator):
         self._bank = bank = SensorBank(self.sensors, self.num_members)
         # What the step kernel takes, fixed for the simulator's life: asking the model at each step cost 0.1-0.3 us
         # of a single environment's step.
-        self._sensor_bundle = None if self.sensors.is_ideal else (bank.key, bank.bias, bank.history, bank.noise)
+        self._sensor_arrays = None if self.sensors.is_ideal else (bank.key, bank.bias, bank.history, bank.noise)
 
     def _setup(self, num_members, config, nominal, given_ranges, *args):
         super()._setup(num_members, config, nominal, {**given_ranges, **self._in_service_ranges}, *args)
@@ -771,9 +770,6 @@ class DropTestInServiceSimulator(DropTestSimulator):
         super()._start(i, self.config_of(episode))
         if isinstance(episode, InServiceEpisode):
             self._bank.start(i, episode.sensor_key, episode.sensor_bias)
-
-    def _sensor_arrays(self):
-        return self._sensor_bundle
 
     def _episode_metrics(self, i, time, series):
         """:func:`gear_env.metrics.drop_metrics` with the in-service figures of member ``i``'s episode so far."""
