@@ -103,3 +103,17 @@ def threaded_kernel(function):
     twin.__qualname__ = function.__qualname__ + "_threaded"
     twin.__doc__ = function.__doc__
     return numba.njit(cache=True, nogil=True, parallel=True, error_model=ERROR_MODEL)(twin)
+
+
+def compiled_entry(dispatcher, arguments: tuple):
+    """The machine code of ``dispatcher`` for exactly the numba types of ``arguments``, called as
+    ``entry(*arguments)`` (compiled, or loaded from the cache, if it is not yet).
+
+    At every call a dispatcher works out each argument's numba type to choose its compilation: for the
+    DropTest step kernel's 20 arguments 0.68 of its 1.38 us of call overhead on the AMD EPYC (a no-op
+    kernel of those arguments, ``timeit``). The entry skips that choice, so the caller must pass arguments
+    of these same types at every call (arrays of the same dtype, dimensions, layout and writability): it
+    reads other types as the wrong memory rather than refusing them. A simulator's step over all its
+    members passes only the arrays it owns, which keep their types for its life.
+    """
+    return dispatcher.compile(tuple(dispatcher.typeof_pyval(argument) for argument in arguments))

@@ -1,7 +1,9 @@
 """The registry of environment facts: complete, consistent with Gymnasium's registry and with the environments."""
 
+import copy
 import importlib
 import inspect
+import pickle
 import re
 import warnings
 
@@ -147,3 +149,43 @@ def test_single_and_vector_take_the_same_seeds(env):
     batch, _ = vector.reset(seed=np.int64(7))
     np.testing.assert_array_equal(batch[0], first)
     vector.close()
+
+
+@pytest.mark.parametrize("env", SPECS, ids=lambda env: env.id)
+def test_a_copy_steps_its_own_arrays(env):
+    # The step over every member calls the kernel with the arguments kept from the first such step: a copy
+    # must make its own from its own arrays, not step the original's.
+    original = gym.make(env.id).unwrapped
+    original.reset(seed=4)
+    action = np.array([env.speed_action], dtype=np.float32)
+    for _ in range(5):
+        original.step(action)
+    state = original.core.state.copy()
+    for twin in (pickle.loads(pickle.dumps(original)), copy.deepcopy(original)):
+        for _ in range(5):
+            twin.step(action)
+        np.testing.assert_array_equal(original.core.state, state)
+        assert not np.array_equal(twin.core.state, state)
+    # The kept entry steps as the dispatcher does (a masked step goes through the dispatcher).
+    kept, dispatched = original.core, copy.deepcopy(original).core
+    for _ in range(5):
+        for core, mask in ((kept, None), (dispatched, dispatched.all_members)):
+            core.set_command_one(env.speed_action)
+            core.step(mask)
+    for name in ("state", "obs", "sensed", "reward", "terminated", "trajectory"):
+        np.testing.assert_array_equal(getattr(kept, name), getattr(dispatched, name), err_msg=name)
+
+
+@pytest.mark.parametrize("env", SPECS, ids=lambda env: env.id)
+def test_the_recording_grows_past_its_capacity(env):
+    # A buffer that grows is a new array: the kept arguments of the step must follow it.
+    core = gym.make(env.id).unwrapped.core
+    small, large = (type(core)(1, core.config, capacity=capacity) for capacity in (2, None))
+    for simulator in (small, large):
+        simulator.reset_members(simulator.all_members, [simulator.nominal])
+        for _ in range(20):
+            simulator.set_command_one(env.speed_action)
+            simulator.step()
+    assert small.trajectory.shape[0] >= 21
+    np.testing.assert_array_equal(small.trajectory[:21], large.trajectory[:21])
+    assert np.abs(large.trajectory[1:21]).sum() > 0.0

@@ -279,9 +279,9 @@ class ActuatorSimulator(Simulator):
         self.command[i, 0] = 0.0
         self.member[i, _AMPLITUDE] = episode.amplitude
 
-    def _kernel(self, threaded, mask, fresh):
-        step = _step_threaded if threaded else _step_serial
-        return step(
+    def _kernel_call(self, mask, fresh):
+        step = _step_threaded if self._threaded else _step_serial
+        return step, (
             self.state,
             self.params,
             self.command,

@@ -20,7 +20,7 @@ from itertools import product
 
 import numpy as np
 
-from gear_env._jit import inline_kernel, kernel, threaded_kernel
+from gear_env._jit import compiled_entry, inline_kernel, kernel, threaded_kernel
 from gear_env.envs.checks import check_count, check_flag, check_number, check_options, check_range
 from gear_env.physics import integrate
 
@@ -50,7 +50,7 @@ class Simulator:
 
     A subclass sets the class attributes below, builds its own per-member
     arrays, calls :meth:`_setup`, and implements :meth:`pack`, :meth:`_start`,
-    :meth:`_kernel`, :meth:`with_knob`, :meth:`_episode_metrics` and
+    :meth:`_kernel_call`, :meth:`with_knob`, :meth:`_episode_metrics` and
     :meth:`frame`.  A member's *episode* is what :meth:`scenario` draws: the
     config (or a small frozen object around it) that :meth:`pack` turns into a
     parameter row.
@@ -113,6 +113,9 @@ class Simulator:
         self._bad = np.zeros(n, dtype=np.bool_)
         # Chosen once, not per step: the single environment calls the serial kernels directly.
         self._threaded = n >= integrate.THREADED_MIN_BATCH
+        # The step of every member (a single environment's): the kernel's entry and its arguments, made at
+        # the first such step and again when the trajectory buffer grows (see :meth:`step`).
+        self._every_member_call = None
 
     # Hooks ----------------------------------------------------------------------------------------
 
@@ -132,9 +135,11 @@ class Simulator:
         """Put member ``i`` at the start of ``episode`` (its ``params`` row is already packed)."""
         raise NotImplementedError
 
-    def _kernel(self, threaded: bool, mask: np.ndarray, fresh: bool) -> int:
-        """Run the compiled step of the masked members: advance each one time step, unless ``fresh`` (a reset),
-        then sense, reward and terminate it; return how many have a non-finite state."""
+    def _kernel_call(self, mask: np.ndarray, fresh: bool) -> tuple:
+        """``(kernel, arguments)``: the compiled step (serial or threaded, as :attr:`_threaded` says) and the
+        arguments with which it advances each masked member one time step, unless ``fresh`` (a reset), then
+        senses, rewards and terminates it, and returns how many have a non-finite state.  Apart from ``mask``
+        and ``fresh``, the arguments are the simulator's own arrays and numbers, of fixed types."""
         raise NotImplementedError
 
     def _episode_metrics(self, i: int, time: np.ndarray, series: np.ndarray) -> dict:
@@ -222,7 +227,6 @@ class Simulator:
     def step(self, mask: np.ndarray | None = None) -> None:
         """Advance the masked members (all by default) one time step with the held commands."""
         if mask is None:
-            mask = self.all_members
             top = self.steps[0] if self.num_members == 1 else self.steps.max()
         else:
             # Only the stepped members record: an ended one about to restart must not double the buffer.
@@ -231,19 +235,40 @@ class Simulator:
             grown = np.zeros((2 * self.trajectory.shape[0],) + self.trajectory.shape[1:])
             grown[: self.trajectory.shape[0]] = self.trajectory
             self.trajectory = grown
-        self._run_kernel(mask, fresh=False)
+            self._every_member_call = None  # its arguments hold the old buffer
+        if mask is not None:
+            self._run_kernel(mask, fresh=False)
+            return
+        # Every member: the kernel's compiled entry with the arguments kept from the first such step, as all
+        # of them are this simulator's own arrays (their types fixed), rather than the dispatcher choosing the
+        # compilation again from 18-20 arguments and the arguments gathered again (about 1 us a step).
+        if self._every_member_call is None:
+            kernel, arguments = self._kernel_call(self.all_members, False)
+            self._every_member_call = compiled_entry(kernel, arguments), arguments
+        entry, arguments = self._every_member_call
+        if entry(*arguments):
+            self._raise_non_finite(fresh=False)
 
     def _run_kernel(self, mask, fresh):
         # One compiled call a step, each chunk of members integrated then updated in it: one parallel region
         # (each costs the threads' wake-up, 90-210 us passive) and one dispatch of the arrays, not two.
-        if self._kernel(self._threaded, mask, fresh):
-            bad = int(np.flatnonzero(self._bad)[0])
-            named = ", ".join(f"{k}={v!r}" for k, v in zip(self.STATE, self.state[bad].tolist(), strict=True))
-            raise FloatingPointError(
-                f"{self.NAME} member {bad}: the integration produced a non-finite state ({named}) "
-                f"at t={(self.steps[bad] + (not fresh)) * self.dt:.6g} s (the plant diverged, or a step needed more "
-                f"than {integrate.MAX_SUBSTEPS} RK4 sub-steps); reset the environment"
-            )
+        kernel, arguments = self._kernel_call(mask, fresh)
+        if kernel(*arguments):
+            self._raise_non_finite(fresh)
+
+    def _raise_non_finite(self, fresh):
+        bad = int(np.flatnonzero(self._bad)[0])
+        named = ", ".join(f"{k}={v!r}" for k, v in zip(self.STATE, self.state[bad].tolist(), strict=True))
+        raise FloatingPointError(
+            f"{self.NAME} member {bad}: the integration produced a non-finite state ({named}) "
+            f"at t={(self.steps[bad] + (not fresh)) * self.dt:.6g} s (the plant diverged, or a step needed more "
+            f"than {integrate.MAX_SUBSTEPS} RK4 sub-steps); reset the environment"
+        )
+
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        state["_every_member_call"] = None  # machine code does not pickle; made again at the next step
+        return state
 
     def metrics(self, i: int) -> dict:
         """Figures of merit of member ``i``'s episode so far (from the recorded trajectory)."""
@@ -254,4 +279,5 @@ class Simulator:
 
     def info(self, i: int) -> dict:
         """The SI ``info`` of member ``i`` (:attr:`INFO_KEYS`)."""
-        return dict(zip(self.INFO_KEYS, self.sensed[i].tolist(), strict=True))
+        # Not a strict zip: ``sensed`` has a column per key by construction, and the check cost 0.3 of 1.3 us.
+        return dict(zip(self.INFO_KEYS, self.sensed[i].tolist(), strict=False))

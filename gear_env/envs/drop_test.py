@@ -403,9 +403,9 @@ class DropTestSimulator(Simulator):
         self.member[i, _WEIGHT] = config.drop.weight
         self.member[i, _TARGET] = (1.0 - config.drop.lift_ratio) * config.drop.weight
 
-    def _kernel(self, threaded, mask, fresh):
-        step = _step_threaded if threaded else _step_serial
-        return step(
+    def _kernel_call(self, mask, fresh):
+        step = _step_threaded if self._threaded else _step_serial
+        return step, (
             self.state,
             self.params,
             self.command,

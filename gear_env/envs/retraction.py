@@ -406,9 +406,9 @@ class RetractionSimulator(Simulator):
         self.state[i] = rt.retraction_initial_state(config, self.params[i])
         self.command[i, 0] = 0.0
 
-    def _kernel(self, threaded, mask, fresh):
-        step = _step_threaded if threaded else _step_serial
-        return step(
+    def _kernel_call(self, mask, fresh):
+        step = _step_threaded if self._threaded else _step_serial
+        return step, (
             self.state,
             self.params,
             self.command,
