@@ -189,3 +189,15 @@ def test_the_recording_grows_past_its_capacity(env):
     assert small.trajectory.shape[0] >= 21
     np.testing.assert_array_equal(small.trajectory[:21], large.trajectory[:21])
     assert np.abs(large.trajectory[1:21]).sum() > 0.0
+
+
+@pytest.mark.parametrize("env", SPECS, ids=lambda env: env.id)
+def test_the_info_is_the_sensed_row_by_key(env):
+    single = gym.make(env.id).unwrapped
+    single.reset(seed=2)
+    _, _, _, _, info = single.step(np.array([env.speed_action], dtype=np.float32))
+    core = single.core
+    expected = dict(zip(core.INFO_KEYS, core.sensed[0].tolist(), strict=True))
+    assert list(info) == list(expected) and info == expected
+    with pytest.raises(ValueError, match="values to unpack"):
+        core._info_of(core.sensed[0, 1:].tolist())

@@ -45,6 +45,20 @@ def write_observation(values, obs, i, low, high):
     return True
 
 
+def dict_of_values(keys: tuple):
+    """A function taking a sequence of ``len(keys)`` values (exactly) to ``dict(zip(keys, values))``.
+
+    The function is written once as a dict display, as :mod:`dataclasses` writes an ``__init__``: a step's
+    ``info`` of 11 keys takes 0.6 us so against 1.3 us through ``dict(zip(...))``, which makes a pair per key.
+    """
+    names = [f"value{k}" for k in range(len(keys))]
+    unpacked = "".join(f"{name}, " for name in names)
+    display = ", ".join(f"{key!r}: {name}" for key, name in zip(keys, names, strict=True))
+    namespace = {}
+    exec(f"def dict_of_values(values):\n    ({unpacked}) = values\n    return {{{display}}}\n", namespace)
+    return namespace["dict_of_values"]
+
+
 class Simulator:
     """Base of the batched cores: ``N`` members advanced together.
 
@@ -79,6 +93,10 @@ class Simulator:
     #: Observation bounds (float32).
     OBS_LOW = np.zeros(0, np.float32)
     OBS_HIGH = np.zeros(0, np.float32)
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        cls._info_of = staticmethod(dict_of_values(cls.INFO_KEYS))
 
     @classmethod
     def duration_steps_for(cls, config) -> int:
@@ -279,5 +297,4 @@ class Simulator:
 
     def info(self, i: int) -> dict:
         """The SI ``info`` of member ``i`` (:attr:`INFO_KEYS`)."""
-        # Not a strict zip: ``sensed`` has a column per key by construction, and the check cost 0.3 of 1.3 us.
-        return dict(zip(self.INFO_KEYS, self.sensed[i].tolist(), strict=False))
+        return self._info_of(self.sensed[i].tolist())
