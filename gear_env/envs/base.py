@@ -130,14 +130,15 @@ class GearEnv(gym.Env):
         core = self.core
         core.set_command_one(value)
         core.step()
-        terminated = bool(core.terminated[0])
+        # One member: item() gives its Python bool, int and float without indexing the arrays first.
+        terminated = core.terminated.item()
         info = core.info(0)
         steps = core.steps.item()
         if terminated or steps >= core.duration_steps:
             info["metrics"] = core.metrics(0)
         if self.render_mode == "human" and steps % self._render_every == 0:
             self.render()
-        return core.obs[0].copy(), float(core.reward[0]), terminated, False, info
+        return core.obs[0].copy(), core.reward.item(), terminated, False, info
 
     def render(self):
         if self.render_mode is None:

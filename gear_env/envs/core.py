@@ -245,7 +245,7 @@ class Simulator:
     def step(self, mask: np.ndarray | None = None) -> None:
         """Advance the masked members (all by default) one time step with the held commands."""
         if mask is None:
-            top = self.steps[0] if self.num_members == 1 else self.steps.max()
+            top = self.steps.item() if self.num_members == 1 else self.steps.max()
         else:
             # Only the stepped members record: an ended one about to restart must not double the buffer.
             top = self.steps.max(where=mask, initial=0)
