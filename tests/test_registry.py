@@ -153,8 +153,9 @@ def test_single_and_vector_take_the_same_seeds(env):
 
 @pytest.mark.parametrize("env", SPECS, ids=lambda env: env.id)
 def test_a_copy_steps_its_own_arrays(env):
-    # The step over every member calls the kernel with the arguments kept from the first such step: a copy
-    # must make its own from its own arrays, not step the original's.
+    # The step over every member calls the kernel with the arguments kept from the first such step. A copy
+    # must keep its own, of its own arrays: the kept call is not pickled (its machine code cannot be), and a
+    # deep copy's arguments must be the copy's arrays, not the original's.
     original = gym.make(env.id).unwrapped
     original.reset(seed=4)
     action = np.array([env.speed_action], dtype=np.float32)
@@ -166,6 +167,9 @@ def test_a_copy_steps_its_own_arrays(env):
             twin.step(action)
         np.testing.assert_array_equal(original.core.state, state)
         assert not np.array_equal(twin.core.state, state)
+        _, arguments = twin.core._every_member_call
+        assert any(argument is twin.core.state for argument in arguments)
+        assert not any(argument is original.core.state for argument in arguments)
     # The kept entry steps as the dispatcher does (a masked step goes through the dispatcher).
     kept, dispatched = original.core, copy.deepcopy(original).core
     for _ in range(5):

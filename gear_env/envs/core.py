@@ -49,12 +49,13 @@ def dict_of_values(keys: tuple):
     """A function taking a sequence of ``len(keys)`` values (exactly) to ``dict(zip(keys, values))``.
 
     The function is written once as a dict display, as :mod:`dataclasses` writes an ``__init__``: a step's
-    ``info`` of 11 keys takes 0.6 us so against 1.3 us through ``dict(zip(...))``, which makes a pair per key.
+    ``info`` of 11 keys takes 0.6 us through it against 1.3 us through ``dict(zip(...))``, which makes a pair
+    per key.
     """
     names = [f"value{k}" for k in range(len(keys))]
     unpacked = "".join(f"{name}, " for name in names)
     display = ", ".join(f"{key!r}: {name}" for key, name in zip(keys, names, strict=True))
-    namespace = {}
+    namespace = {"__name__": __name__}  # the function's module, for tracebacks
     exec(f"def dict_of_values(values):\n    ({unpacked}) = values\n    return {{{display}}}\n", namespace)
     return namespace["dict_of_values"]
 
@@ -74,7 +75,10 @@ class Simulator:
     values of :attr:`INFO_KEYS`), ``reward``, ``terminated``, ``steps`` (since
     the member's reset) and, with ``record``, ``trajectory``
     ``(capacity, N, len(RECORD))`` (grows on demand); ``all_members``, the
-    mask of every member (not to be written).
+    mask of every member (not to be written).  The arrays are written in
+    place and never rebound, as a step over every member keeps them as its
+    kernel's arguments, except ``trajectory``, which :meth:`step` grows and
+    then makes that call again (and ``_threaded``, fixed at construction).
     """
 
     #: Noun for messages ("drop test").
@@ -93,10 +97,16 @@ class Simulator:
     #: Observation bounds (float32).
     OBS_LOW = np.zeros(0, np.float32)
     OBS_HIGH = np.zeros(0, np.float32)
+    #: The step of every member (a single environment's, and a vector step in which no member restarts): the
+    #: kernel's entry and its arguments, made at the first such step and again when the trajectory grows.
+    _every_member_call = None
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
-        cls._info_of = staticmethod(dict_of_values(cls.INFO_KEYS))
+        # Once per class, from its own INFO_KEYS (a subclass may add keys).
+        info_of = dict_of_values(cls.INFO_KEYS)
+        info_of.__qualname__ = f"{cls.__qualname__}._info_of"
+        cls._info_of = staticmethod(info_of)
 
     @classmethod
     def duration_steps_for(cls, config) -> int:
@@ -131,9 +141,6 @@ class Simulator:
         self._bad = np.zeros(n, dtype=np.bool_)
         # Chosen once, not per step: the single environment calls the serial kernels directly.
         self._threaded = n >= integrate.THREADED_MIN_BATCH
-        # The step of every member (a single environment's): the kernel's entry and its arguments, made at
-        # the first such step and again when the trajectory buffer grows (see :meth:`step`).
-        self._every_member_call = None
 
     # Hooks ----------------------------------------------------------------------------------------
 
@@ -258,8 +265,8 @@ class Simulator:
             self._run_kernel(mask, fresh=False)
             return
         # Every member: the kernel's compiled entry with the arguments kept from the first such step, as all
-        # of them are this simulator's own arrays (their types fixed), rather than the dispatcher choosing the
-        # compilation again from 18-20 arguments and the arguments gathered again (about 1 us a step).
+        # of them are this simulator's own arrays, never rebound (their types fixed), rather than the dispatcher
+        # choosing the compilation again from 18-20 arguments and the arguments gathered again (about 1 us).
         if self._every_member_call is None:
             kernel, arguments = self._kernel_call(self.all_members, False)
             self._every_member_call = compiled_entry(kernel, arguments), arguments
