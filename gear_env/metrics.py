@@ -70,16 +70,28 @@ def flat_force_bound(config: DropTestConfig, stroke_reserve: float = 0.0) -> flo
     return k * (-b + math.sqrt(b * b + 2.0 * c / k))
 
 
-def first_compression_end(stroke_rate: np.ndarray) -> int:
-    """Index of the first stroke maximum: where the stroke rate first turns from positive to not."""
-    positive = stroke_rate > 0.0
+def first_contact(tire_deflection: np.ndarray) -> int:
+    """Index of the first sample with the tire deflected (contact); the series' length if it never is."""
+    contact = tire_deflection > 0.0
+    return int(np.argmax(contact)) if contact.any() else len(contact)
+
+
+def first_compression_end(stroke_rate: np.ndarray, start: int = 0) -> int:
+    """Index of the first stroke maximum at or after sample ``start``: where the stroke rate first turns from
+    positive to not (the last index if it never does).
+
+    Give ``start`` as the :func:`first_contact` of a drop from a height: in the free fall the strut rests on its
+    stop and its rate swings about 0 by round-off (±1e-14 m/s), which would count as a turn.
+    """
+    positive = stroke_rate[start:] > 0.0
     turns = np.flatnonzero(positive[:-1] & ~positive[1:])
-    return int(turns[0] + 1) if turns.size else len(stroke_rate) - 1
+    return start + int(turns[0] + 1) if turns.size else len(stroke_rate) - 1
 
 
-def strut_efficiency(stroke: np.ndarray, strut_force: np.ndarray, stroke_rate: np.ndarray) -> float:
-    """``η = ∫F_strut ds / (F_strut,max · s_peak)`` over the first compression (-)."""
-    end = first_compression_end(stroke_rate) + 1
+def strut_efficiency(stroke: np.ndarray, strut_force: np.ndarray, stroke_rate: np.ndarray, contact: int = 0) -> float:
+    """``η = ∫F_strut ds / (F_strut,max · s_peak)`` over the first compression (-), which ends at the first
+    stroke maximum after sample ``contact`` (:func:`first_compression_end`)."""
+    end = first_compression_end(stroke_rate, contact) + 1
     s, f = stroke[:end], strut_force[:end]
     peak_force, peak_stroke = float(np.max(f)), float(s[-1])
     if peak_force <= 0.0 or peak_stroke <= 0.0:
@@ -139,14 +151,15 @@ def spin_up_time(
 
 
 def effective_exponent(
-    stroke: np.ndarray, stroke_rate: np.ndarray, gas_pressure: np.ndarray, config: DropTestConfig
+    stroke: np.ndarray, stroke_rate: np.ndarray, gas_pressure: np.ndarray, config: DropTestConfig, contact: int = 0
 ) -> float:
-    """``ln(P_max/P_0)/ln(V_g/V_min)`` over the first compression (-), MODEL.md 8.2.
+    """``ln(P_max/P_0)/ln(V_g/V_min)`` over the first compression (-), MODEL.md 8.2; it ends at the first
+    stroke maximum after sample ``contact`` (:func:`first_compression_end`).
 
     ``P_0`` and ``V_g`` are the gas's charge on the day (``P_ext·T_a/T_s``, ``V_ext + ΔV``),
     ``V_min = V_g − A_a·s_peak``.  The polytropic gas gives its exponent ``n``.
     """
-    end = first_compression_end(stroke_rate) + 1
+    end = first_compression_end(stroke_rate, contact) + 1
     strut = config.strut
     volume = strut.gas_volume
     peak_stroke = float(np.max(stroke[:end]))
@@ -193,7 +206,9 @@ def in_service_metrics(
         ),
         "peak_fore_aft_deflection": float(np.max(np.abs(series["fore_aft_deflection"]))),
         "peak_gas_temperature": float(np.max(series["gas_temperature"])),
-        "effective_exponent": effective_exponent(stroke, stroke_rate, series["gas_pressure"], config),
+        "effective_exponent": effective_exponent(
+            stroke, stroke_rate, series["gas_pressure"], config, first_contact(tire_deflection)
+        ),
     }
 
 
@@ -225,7 +240,7 @@ def drop_metrics(
     """
     weight = config.drop.weight
     contact = tire_deflection > 0.0
-    first_contact = np.argmax(contact) if contact.any() else len(contact)
+    touchdown = first_contact(tire_deflection)
     peak_ground = float(np.max(ground_force))
     peak_strut = float(np.max(strut_force))
     ideal = ideal_peak_force(config)
@@ -233,9 +248,9 @@ def drop_metrics(
         "peak_ground_force": peak_ground,
         "peak_strut_force": peak_strut,
         "max_stroke": float(np.max(stroke)),
-        "efficiency": strut_efficiency(stroke, strut_force, stroke_rate),
+        "efficiency": strut_efficiency(stroke, strut_force, stroke_rate, touchdown),
         "bottomed": bool(np.max(stroke) > config.strut.max_stroke),
-        "bounced": bool(contact.any() and not contact[first_contact:].all()),
+        "bounced": bool(contact.any() and not contact[touchdown:].all()),
         "settling_time": settling_time(time, ground_force, config),
         "ideal_peak_force": ideal,
         "weight": weight,

@@ -41,6 +41,11 @@ def _reference_maker():
 
 REFERENCE = json.loads((DATA / "v0_drop_reference.json").read_text())
 MAKER = _reference_maker()
+#: Recorded metrics that were a defect of the metric, since fixed, and their recorded value: the free fall's first
+#: compression was searched from t = 0, where the strut resting on its stop has a rate of ±1e-14 m/s by round-off
+#: (so an efficiency of 0). The physics is unchanged: the series the figure is computed from are still compared, and
+#: ``test_a_free_fall_has_the_figures_of_its_touchdown`` checks the corrected figure.
+CORRECTED_METRICS = {"free_fall_18.65in": {"efficiency": 0.0}}
 
 
 def _assert_same_figure(got, expected, name):
@@ -67,8 +72,12 @@ def test_v0_figures_recorded_before_section_8_are_unchanged(case):
     # No in-service key for a v0 config; a drop's metrics have gained bound_ratio since the recording.
     assert {name for name in run.metrics if name not in recorded["metrics"]} <= {"bound_ratio"}
     assert list(run.series) == list(recorded["series"])
+    corrected = CORRECTED_METRICS.get(case, {})
     for name, value in recorded["metrics"].items():
-        _assert_same_figure(run.metrics[name], value, name)
+        if name in corrected:
+            assert value == corrected[name], name  # the record is what this table says it is
+        else:
+            _assert_same_figure(run.metrics[name], value, name)
     assert list(samples) == recorded["samples"]
     for name, values in recorded["series"].items():
         got = np.asarray(run.series[name])[recorded["samples"]]
@@ -468,3 +477,22 @@ def test_spin_up_time_counts_from_touchdown():
     touchdown = metrics.touchdown_time(falls.time, falls["tire_deflection"])
     assert touchdown == pytest.approx(np.sqrt(2.0 * height / units.STANDARD_GRAVITY), rel=2e-3)
     assert falls.metrics["spin_up_time"] == pytest.approx(touches.metrics["spin_up_time"], rel=0.01)
+
+
+@pytest.mark.parametrize("config", [presets.F15_DROP_TEST, IN_SERVICE], ids=["v0", "in_service"])
+def test_a_free_fall_has_the_figures_of_its_touchdown(config):
+    """Dropped from the height of 10 ft/s, the first compression is the one after touchdown: the efficiency and
+    the effective exponent are those of the drop that starts at 10 ft/s (within 1e-4). In the free fall the strut
+    rests on its stop, its rate ±1e-14 m/s by round-off, which the search from t = 0 took for the stroke maximum
+    (efficiency 0, exponent NaN)."""
+    height = units.from_in(18.65)
+    falls = simulate.drop_test(replace(config, drop=replace(config.drop, sink_rate=0.0, drop_height=height)), t_end=0.8)
+    touches = simulate.drop_test(config, t_end=0.6)
+    contact = metrics.first_contact(falls["tire_deflection"])
+    fall_time = np.sqrt(2.0 * height / units.STANDARD_GRAVITY)
+    assert falls.time[contact] == pytest.approx(fall_time, abs=2 * config.time_step)
+    end = metrics.first_compression_end(falls["stroke_rate"], contact)
+    assert falls["stroke"][end] == pytest.approx(falls.metrics["max_stroke"], rel=1e-4)
+    for key in ("efficiency", "effective_exponent"):
+        if key in touches.metrics:
+            assert falls.metrics[key] == pytest.approx(touches.metrics[key], rel=1e-4)

@@ -49,7 +49,7 @@ CHECK_DROPS = {
 
 def _first_compression(trajectory) -> float:
     contact = int(np.argmax(trajectory.series["ground_force"] > 0.0))
-    return float(trajectory.time[contact + first_compression_end(trajectory.series["stroke_rate"][contact:])])
+    return float(trajectory.time[first_compression_end(trajectory.series["stroke_rate"], contact)])
 
 
 def _warm_start(config, histories):

@@ -158,7 +158,7 @@ def solve(problem: DropProblem, start: np.ndarray, max_iterations: int = 200, to
     trajectory = replay(problem.config, problem.areas(values))
     figures = trajectory.metrics
     contact = int(np.argmax(trajectory.series["ground_force"] > 0.0))
-    end = contact + first_compression_end(trajectory.series["stroke_rate"][contact:])
+    end = first_compression_end(trajectory.series["stroke_rate"], contact)
     return Solution(
         times=problem.times,
         values=values,
