@@ -11,10 +11,12 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from env_checks import check_checkers
+from gymnasium.vector import AutoresetMode
 
 import gear_env  # noqa: F401  (registers the ids)
 from gear_env.envs import ACTUATOR_ID, DROP_TEST_ID, RETRACTION_ID
 from gear_env.registry import ENVS, VERSIONS, EnvSpec, spec
+from gear_env.speed import RANDOMIZED_RANGES
 
 SPECS = list(VERSIONS.values())
 
@@ -148,6 +150,26 @@ def test_single_and_vector_take_the_same_seeds(env):
     np.testing.assert_array_equal(first, again)
     batch, _ = vector.reset(seed=np.int64(7))
     np.testing.assert_array_equal(batch[0], first)
+    vector.close()
+
+
+@pytest.mark.parametrize("env", SPECS, ids=lambda env: env.id)
+def test_a_bad_number_of_environments_is_named(env):
+    for bad in (0, 2.0, True):
+        with pytest.raises(ValueError, match=r"^num_envs must be"):
+            gym.make_vec(env.id, num_envs=bad)
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+@pytest.mark.parametrize("env", SPECS, ids=lambda env: env.id)
+def test_stepped_before_any_reset_the_autoreset_draws_unseeded(env, mode):
+    """Built at the nominal start, a vector env may be stepped before any reset; its first autoreset then draws
+    from a fresh unseeded generator, as ``reset(seed=None)`` makes (it drew from ``None``: AttributeError)."""
+    vector = gym.make_vec(env.id, num_envs=2, max_episode_steps=2, autoreset_mode=mode, **RANDOMIZED_RANGES[env.name])
+    core = vector.unwrapped.core
+    for _ in range(3):  # ends at the second step; the third (NEXT_STEP) or the second (SAME_STEP) restarts
+        vector.step(np.zeros((2, 1), dtype=np.float32))
+    assert all(config is not core.nominal for config in core.configs)  # drawn
     vector.close()
 
 

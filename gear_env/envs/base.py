@@ -196,6 +196,7 @@ class GearVectorEnv(gym.vector.VectorEnv):
         self.autoreset_mode = as_mode(autoreset_mode)
         self.metadata = dict(self.metadata, autoreset_mode=self.autoreset_mode)
         self.render_mode = render_mode
+        num_envs = check_count("num_envs", num_envs)
         config = self.Simulator.DEFAULT_CONFIG if config is None else config
         duration_steps = self.Simulator.duration_steps_for(config)
         steps = duration_steps if max_episode_steps is None else check_count("max_episode_steps", max_episode_steps)
@@ -249,6 +250,13 @@ class GearVectorEnv(gym.vector.VectorEnv):
     def _seed(self, i, seed):
         if seed is not None or self._rngs[i] is None:
             self._rngs[i], _ = seeding.np_random(seed)
+
+    def _generator(self, i):
+        """Member ``i``'s generator for an autoreset; unseeded, as ``reset(seed=None)`` makes it, when the
+        environment is stepped to an episode's end before any reset."""
+        if self._rngs[i] is None:
+            self._seed(i, None)
+        return self._rngs[i]
 
     def reset(self, *, seed=None, options=None):
         n = self.num_envs
@@ -305,7 +313,7 @@ class GearVectorEnv(gym.vector.VectorEnv):
         if mode is _NEXT_STEP and pending:
             restart = self._autoreset
             core.step(~restart)
-            core.reset_members(restart, [core.scenario(self._rngs[i]) for i in np.flatnonzero(restart)])
+            core.reset_members(restart, [core.scenario(self._generator(i)) for i in np.flatnonzero(restart)])
             core.reward[restart] = 0.0
             core.terminated[restart] = False
         else:
@@ -341,7 +349,7 @@ class GearVectorEnv(gym.vector.VectorEnv):
             self._add_info(infos, {"final_obs": core.obs[i].copy(), "final_info": final}, i)
         mask = np.zeros(self.num_envs, dtype=np.bool_)
         mask[ended] = True
-        core.reset_members(mask, [core.scenario(self._rngs[i]) for i in ended])
+        core.reset_members(mask, [core.scenario(self._generator(i)) for i in ended])
         fresh = self._sensed_info(None)
         for key in core.INFO_KEYS:
             infos[key][mask] = fresh[key][mask]
