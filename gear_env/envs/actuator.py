@@ -492,7 +492,8 @@ class ActuatorVectorEnv(GearVectorEnv):
     Args:
         num_envs: number of sub-environments.
         config, actuator_model, reference, amplitude, amplitude_range, action_rate_penalty: as :class:`ActuatorEnv`.
-        max_episode_steps: self-truncation (default the test's 931 steps).
+        max_episode_steps: self-truncation (default the config's test length, 931 steps for the paper's;
+            ``gym.make_vec`` passes the registered 931 unless given another).
         autoreset_mode: ``NEXT_STEP`` (default), ``SAME_STEP`` or ``DISABLED``.
         record_metrics: record trajectories for ``info["metrics"]`` (``24·num_envs·(max_episode_steps + 1)`` bytes).
         render_mode: ``None`` or ``"rgb_array"``.

@@ -639,7 +639,9 @@ class DropTestVectorEnv(GearVectorEnv):
         config, sink_rate_range, ..., bounce_penalty: as :class:`DropTestEnv`.
         max_episode_steps: the environment truncates itself after this many
             steps (``make_vec`` adds no ``TimeLimit`` to a vector entry point);
-            default ``config.duration / config.time_step``.
+            default ``config.duration / config.time_step``, but ``gym.make_vec``
+            passes the registered 1500 unless given another: a ``config`` of
+            another duration wants its own ``max_episode_steps``.
         autoreset_mode: ``NEXT_STEP`` (default), ``SAME_STEP`` or ``DISABLED``
             (reset with ``options={"reset_mask": mask}``).
         record_metrics: record trajectories for ``info["metrics"]`` (costs

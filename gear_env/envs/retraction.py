@@ -668,7 +668,8 @@ class RetractionVectorEnv(GearVectorEnv):
     Args:
         num_envs: number of sub-environments.
         config, pitch_attitude_range, ..., uplock_bonus: as :class:`RetractionEnv`.
-        max_episode_steps: self-truncation (default ``config.duration / config.time_step``, 1200).
+        max_episode_steps: self-truncation (default ``config.duration / config.time_step``; ``gym.make_vec``
+            passes the registered 1200 unless given another, so a ``config`` of another duration wants its own).
         autoreset_mode: ``NEXT_STEP`` (default), ``SAME_STEP`` or ``DISABLED``
             (reset with ``options={"reset_mask": mask}``).
         record_metrics: record trajectories for ``info["metrics"]`` and the
