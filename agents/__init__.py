@@ -36,6 +36,7 @@ from agents.policy import (
     observation_adapter,
     policy_seeds,
     register_agents,
+    shipped_agents,
     shipped_policies,
 )
 
@@ -50,5 +51,6 @@ __all__ = [
     "observation_adapter",
     "policy_seeds",
     "register_agents",
+    "shipped_agents",
     "shipped_policies",
 ]

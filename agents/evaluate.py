@@ -77,9 +77,9 @@ def evaluate(
     if sources is not None and not sources:
         raise ValueError("no agents given")
     policies = []
-    for item in sources if sources is not None else [(p.name.rsplit("_", 1)[1], p) for p in agents.shipped_policies()]:
+    for item in sources if sources is not None else agents.shipped_agents():
         label, source = item if isinstance(item, tuple) else (None, item)
-        policies.append((label, agents.load(source)))
+        policies.append((label, agents.load(source)))  # registered with its directory's seeds (policy.folder)
     if not policies:
         raise ValueError("no agents: pass --agent PATH (nothing is shipped in agents/policies/ yet)")
     by_env: dict[str, list[str]] = {}
@@ -442,9 +442,23 @@ def plot_evaluation(report: dict, path) -> Path:
     return path
 
 
-def _source(text: str):
+def split_label(text: str) -> tuple[str | None, str]:
+    """``(label, path)`` of a ``[LABEL=]PATH`` argument (``label`` ``None`` without one).
+
+    Split at the first ``=``, unless ``text`` as a whole is an existing path: a sweep's combination directories
+    have ``=`` in their names (``runs/sweep/learning_rate=1e-4``), so ``SAC=runs/sweep/learning_rate=1e-4`` is
+    ``("SAC", "runs/sweep/learning_rate=1e-4")``.  :mod:`agents.summary` reads its arguments so too.
+    """
     label, sep, path = text.partition("=")
-    return (label, path) if sep and label and not Path(text).exists() else text
+    if sep and label and not Path(text).exists():
+        return label, path
+    return None, text
+
+
+def _source(text: str):
+    """An ``--agent`` argument as :func:`evaluate` takes it: ``(label, path)``, or the path alone."""
+    label, path = split_label(text)
+    return path if label is None else (label, path)
 
 
 def main(argv=None) -> int:

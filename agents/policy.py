@@ -2,6 +2,7 @@
 
 import json
 import pickle
+import re
 from pathlib import Path
 
 import numpy as np
@@ -17,10 +18,13 @@ __all__ = [
     "ALGOS",
     "POLICY_DIR",
     "AgentPolicy",
+    "canonical_env_id",
+    "check_env_id",
     "env_name",
     "load",
     "policy_seeds",
     "register_agents",
+    "shipped_agents",
     "shipped_policies",
 ]
 
@@ -39,6 +43,36 @@ def env_name(env_id: str) -> str:
         return spec(key).name
     except ValueError:
         return key.split("/")[-1].rsplit("-v", 1)[0]
+
+
+def canonical_env_id(env: str) -> str:
+    """``env`` as the registered id it stands for: a name gives its ``-v0`` (``"DropTest"`` →
+    ``"gear_env/DropTest-v0"``), Gymnasium's ``"module:id"`` form its id; an id the registry does not know (another
+    package's) stays itself."""
+    from gear_env.registry import spec
+
+    key = env.rpartition(":")[2]
+    try:
+        return spec(key).id
+    except ValueError:
+        return key
+
+
+def check_env_id(where, recorded: str | None, requested: str | None) -> None:
+    """Refuse a policy trained on ``recorded`` (its ``train.json``'s ``env_id``) where ``requested`` is asked for.
+
+    Policy directories are named by the environment's name, not its version (``agents/policies/DropTest_sac`` is
+    ``gear_env/DropTest-v0``'s), so a policy found by name may be another version's: that is an error, not a
+    silent substitute.  Nothing is checked when either is unknown (``None`` or empty).
+
+    Raises:
+        ValueError: the two name different registered ids.
+    """
+    if recorded and requested and canonical_env_id(recorded) != canonical_env_id(requested):
+        raise ValueError(
+            f"{where}: the policy was trained on {recorded!r}, not on the requested env_id={requested!r} "
+            "(policy directories are not versioned: load another version's policy by its path)"
+        )
 
 
 def env_id_of(name: str) -> str:
@@ -147,12 +181,17 @@ class AgentPolicy:
         calibration: the training environment's observation calibration (``meta["calibration"]``).
         obs_mean, obs_var, epsilon, clip_obs: ``VecNormalize``'s observation statistics
             (``None`` mean: no normalization).
+        folder: the directory it was loaded from (:func:`load`), where its training seeds are
+            (:func:`policy_seeds`); ``None`` for a model in memory.
     """
 
-    def __init__(self, model, algo: str, env_id: str, obs_rms=None, epsilon=1e-8, clip_obs=10.0, meta=None):
+    def __init__(
+        self, model, algo: str, env_id: str, obs_rms=None, epsilon=1e-8, clip_obs=10.0, meta=None, folder=None
+    ):
         self.model = model
         self.algo = algo
         self.env_id = env_id
+        self.folder = None if folder is None else Path(folder)
         self.meta = dict(meta or {})
         self.calibration = self.meta.get("calibration")
         self.obs_mean = None if obs_rms is None else np.array(obs_rms.mean, dtype=np.float64)
@@ -256,6 +295,26 @@ def _model_file(folder: Path) -> Path | None:
     return next((folder / name for name in (POLICY_FILE, "model.zip") if (folder / name).exists()), None)
 
 
+#: The model file of an SB3 ``CheckpointCallback``: ``<prefix>_<N>_steps.zip``.
+_CHECKPOINT = re.compile(r"(?P<prefix>.+)_(?P<steps>\d+)_steps")
+
+
+def _statistics_file(model: Path) -> Path | None:
+    """The ``VecNormalize`` statistics saved with ``model``, or ``None``.
+
+    A checkpoint ``<prefix>_<N>_steps.zip`` has its own, ``<prefix>_vecnormalize_<N>_steps.pkl`` (as SB3's
+    ``CheckpointCallback`` with ``save_vecnormalize`` names them): the run's final statistics would not match
+    it.  Any other model has ``vecnormalize.pkl`` or ``<stem>_vecnormalize.pkl`` beside it.
+    """
+    folder = model.parent
+    checkpoint = _CHECKPOINT.fullmatch(model.stem)
+    if checkpoint is not None:
+        candidates = [folder / f"{checkpoint['prefix']}_vecnormalize_{checkpoint['steps']}_steps.pkl"]
+    else:
+        candidates = [folder / "vecnormalize.pkl", folder / f"{model.stem}_vecnormalize.pkl"]
+    return next((c for c in candidates if c.exists()), None)
+
+
 def _resolve(path_or_name, env_id=None) -> tuple[Path, Path | None, Path | None, dict]:
     """``(policy.pt or model.zip, vecnormalize.pkl or None, metadata file or None, metadata)`` of a path or a
     shipped name."""
@@ -285,12 +344,8 @@ def _resolve(path_or_name, env_id=None) -> tuple[Path, Path | None, Path | None,
         if candidate.exists():
             meta_path, meta = candidate, json.loads(candidate.read_text())
             break
-    stats = None
+    stats = _statistics_file(model)
     zoo = folder / model.stem.replace("best_model", "").strip("_")
-    for candidate in (folder / "vecnormalize.pkl", folder / f"{model.stem}_vecnormalize.pkl"):
-        if candidate.exists():
-            stats = candidate
-            break
     if not meta:  # rl-zoo3 layout: <run>/<env>.zip, <run>/<env>/{args.yml,config.yml,vecnormalize.pkl}
         subs = [zoo] if zoo.is_dir() else [d for d in folder.iterdir() if d.is_dir() and (d / "args.yml").exists()]
         for sub in subs:
@@ -306,6 +361,21 @@ def _resolve(path_or_name, env_id=None) -> tuple[Path, Path | None, Path | None,
     return model, stats, meta_path, meta
 
 
+def _check_statistics(model_path: Path, stats_path: Path | None, meta: dict) -> None:
+    """Refuse a model whose run normalized its observations (``train.json``'s ``normalize``) but whose
+    statistics file is missing: it would act on raw observations it never saw in training.
+
+    Raises:
+        FileNotFoundError: no statistics file for a normalized run.
+    """
+    normalize = meta.get("normalize")
+    if stats_path is None and isinstance(normalize, dict) and normalize.get("norm_obs", True):
+        raise FileNotFoundError(
+            f"{model_path}: train.json says normalize={normalize}, but there is no VecNormalize statistics file "
+            "for it (vecnormalize.pkl, or <prefix>_vecnormalize_<N>_steps.pkl beside a checkpoint)"
+        )
+
+
 def load(path_or_name, env_id: str | None = None) -> AgentPolicy:
     """Load a trained agent: a run or policy directory, a ``.zip``, or a shipped policy's name.
 
@@ -317,8 +387,14 @@ def load(path_or_name, env_id: str | None = None) -> AgentPolicy:
 
     Returns:
         An :class:`AgentPolicy`; ``policy.predict(raw_obs)`` → ``(actions, None)``.
+
+    Raises:
+        ValueError: the policy's ``train.json`` names another environment than ``env_id`` (:func:`check_env_id`).
+        FileNotFoundError: no policy there, or a normalized run's statistics are missing.
     """
     model_path, stats_path, _, meta = _resolve(path_or_name, env_id)
+    check_env_id(model_path.parent, meta.get("env_id"), env_id)
+    _check_statistics(model_path, stats_path, meta)
     algo = meta.get("algo")
     env = meta.get("env_id") or env_id
     if env is None:
@@ -348,7 +424,7 @@ def load(path_or_name, env_id: str | None = None) -> AgentPolicy:
         if getattr(vec_normalize, "norm_obs", False):
             obs_rms, epsilon, clip_obs = vec_normalize.obs_rms, vec_normalize.epsilon, vec_normalize.clip_obs
     meta = dict(meta, algo=algo, env_id=env)
-    return AgentPolicy(model, algo, env, obs_rms, epsilon, clip_obs, meta)
+    return AgentPolicy(model, algo, env, obs_rms, epsilon, clip_obs, meta, folder=model_path.parent)
 
 
 #: A policy directory's training seeds: ``seeds.json`` (``{"runs": {seed: directory relative to the policy's}}``,
@@ -383,6 +459,25 @@ def policy_seeds(folder) -> dict[int, Path]:
         if sub.name[4:].isdigit() and _model_file(sub) is not None:
             found[int(sub.name[4:])] = sub
     return dict(sorted(found.items()))
+
+
+def shipped_agents() -> list[tuple[str, Path]]:
+    """``(algo, directory)`` of every shipped policy (:func:`shipped_policies`), the label and source
+    :func:`register_agents` gives them.
+
+    Raises:
+        ValueError: a directory ``<Env>_<algo>`` whose policy is not of the id ``<Env>`` names (its ``-v0``,
+            :func:`env_id_of`): what ``load(algo, env_id=...)`` and ``agents.ship`` take the name to mean.
+    """
+    from gear_env.registry import ENVS
+
+    found = []
+    for folder in shipped_policies():
+        env, _, algo = folder.name.rpartition("_")
+        requested = env_id_of(env) if env in ENVS else None  # another name (an explicit --dest) says nothing
+        check_env_id(folder, _resolve(folder)[3].get("env_id"), requested)
+        found.append((algo, folder))
+    return found
 
 
 def shipped_policies() -> list[Path]:
@@ -444,9 +539,10 @@ def register_agents(agents=None) -> list[str]:
 
     Args:
         agents: ``None`` for every shipped policy (``agents/policies/<Env>_<algo>/``, label
-            ``<algo>``), or an iterable of sources: paths, shipped names, loaded
-            :class:`AgentPolicy` objects, or ``(label, source)`` pairs.  A source's label defaults
-            to its algorithm (``ppo``, then ``ppo-2``, ... for more of the same algorithm and env).
+            ``<algo>``, :func:`shipped_agents`), or an iterable of sources: paths, shipped names, loaded
+            :class:`AgentPolicy` objects (with the seeds of the directory they were loaded from), or
+            ``(label, source)`` pairs.  A source's label defaults to its algorithm (``ppo``, then
+            ``ppo-2``, ... for more of the same algorithm and env).
 
     Returns:
         The controller names registered (``["agent:ppo", ...]``).  Each loader carries ``env_names``
@@ -458,7 +554,7 @@ def register_agents(agents=None) -> list[str]:
     from baselines.controller import AGENT_PREFIX, register_agent
 
     if agents is None:
-        agents = [(p.name.rsplit("_", 1)[1], p) for p in shipped_policies()]
+        agents = shipped_agents()
     names = []
     for item in agents:
         label, source = item if isinstance(item, tuple) else (None, item)
@@ -479,7 +575,7 @@ def register_agents(agents=None) -> list[str]:
         _REGISTERED.setdefault(label, {})[env] = source
         loader = _loader(label)
         loader.env_names = set(_REGISTERED[label])
-        folder = None if isinstance(source, AgentPolicy) else _resolve(source)[0].parent
+        folder = source.folder if isinstance(source, AgentPolicy) else _resolve(source)[0].parent
         seeds = policy_seeds(folder) if folder is not None else {}
         if seeds:
             loader.seed_factories = [_seed_loader(label, seed, path) for seed, path in seeds.items()]

@@ -9,6 +9,11 @@ the policy directory, with the benchmark figures of every suite (``"benchmark"``
 (``"targets"``) added to ``train.json``; for a ``best/`` directory the run's wall time comes from the
 run's own ``train.json``.  ``tests/test_agents_shipped.py`` re-checks shipped policies.
 
+The policy directories are not versioned: ``agents/policies/<Env>_<algo>`` holds ``<Env>``'s ``-v0`` policy
+(``agents.load(algo, env_id=...)`` and the plugin refuse another), so a later version's policy needs ``--dest``,
+and a destination holding another env id's policy is refused (:func:`destination`).  Shipping over a policy of
+the same id replaces its files, its training seeds included.
+
 With ``--seeds DIR`` (the multi-seed directory the shipped run is one seed of: ``agents.train --seeds``' or a
 sweep's), every seed's ``best/`` policy is shipped too, into ``<dest>/seeds/seed<k>/`` (:func:`ship_seeds`), and
 the benchmark runs them all (the agent's ``seed_factories``).  Which seed is shipped as the policy is the rule
@@ -29,7 +34,7 @@ from pathlib import Path
 
 import agents
 from agents.export import POLICY_FILE, export_policy
-from agents.policy import SEEDS_DIR
+from agents.policy import SEEDS_DIR, SEEDS_FILE, canonical_env_id, env_id_of
 from baselines.targets import TARGET_BASELINES, agent_targets, format_target
 
 #: The classical controllers ranked beside the policy: those its targets compare with, and Retraction's LQR.
@@ -81,11 +86,60 @@ def check_suites(env: str, suites) -> None:
         raise ValueError(f"unknown Retraction suite(s) {unknown or suites}; known: {', '.join(known)}")
 
 
+#: What a policy directory holds (:mod:`agents.policy`): a shipped policy replacing one leaves none of them behind.
+POLICY_FILES = (POLICY_FILE, "model.zip", "vecnormalize.pkl", "train.json", SEEDS_FILE)
+
+
+def destination(policy, dest=None) -> Path:
+    """The policy directory ``policy`` ships to: ``dest``, default ``agents/policies/<Env>_<algo>``, checked.
+
+    Raises:
+        ValueError: ``dest`` holds a policy of another environment id (its ``train.json``), or ``policy`` is not
+            of the id ``<Env>`` names (its ``-v0``) and no ``dest`` is given: the default directories are not
+            versioned (``agents.load(algo, env_id=...)`` and the plugin take ``<Env>_<algo>`` to be ``-v0``'s).
+    """
+    env_id = canonical_env_id(policy.env_id)
+    if dest is None:
+        dest = agents.POLICY_DIR / f"{policy.env_name}_{policy.algo}"
+        if env_id != env_id_of(policy.env_name):
+            raise ValueError(
+                f"the default destination {dest} is {env_id_of(policy.env_name)}'s (agents/policies/ is not "
+                f"versioned), and this policy is {env_id}'s: pass --dest DIR"
+            )
+    dest = Path(dest)
+    held = _held_env_id(dest)
+    if held is not None and canonical_env_id(held) != env_id:
+        raise ValueError(f"--dest {dest} holds a policy of {held}, not of {env_id}: ship it to another directory")
+    return dest
+
+
+def _held_env_id(dest: Path) -> str | None:
+    """The env id of the policy ``dest`` holds (its ``train.json``), or ``None`` (no policy, or none recorded)."""
+    record = dest / "train.json"
+    return json.loads(record.read_text()).get("env_id") if record.exists() else None
+
+
+def _clear_policy(dest: Path) -> None:
+    """Remove the policy files (:data:`POLICY_FILES`) and training seeds a previous policy left in ``dest``."""
+    for name in POLICY_FILES:
+        (dest / name).unlink(missing_ok=True)
+    shutil.rmtree(dest / SEEDS_DIR, ignore_errors=True)
+
+
 def _copy_policy(source: Path, policy, dest: Path) -> dict:
-    """The acting part (``policy.pt``) and ``vecnormalize.pkl`` of ``source`` into ``dest``; returns its
-    ``train.json``, for a ``best/`` directory with the run's wall time, speed and command, and the run's
-    validation record as ``run_validation`` (``final``, ``best``, ``history``: what the shipping rule reads)."""
+    """The acting part (``policy.pt``) and ``vecnormalize.pkl`` of ``source`` into ``dest``, in place of the policy
+    files it held; returns its ``train.json``, for a ``best/`` directory with the run's wall time, speed and
+    command, and the run's validation record as ``run_validation`` (``final``, ``best``, ``history``: what the
+    shipping rule reads).
+
+    Raises:
+        ValueError: ``source`` is ``dest`` or one of its seeds (clearing ``dest`` would delete what is shipped).
+    """
+    held, shipped = dest.resolve(), source.resolve()
+    if shipped == held or held / SEEDS_DIR in (shipped, *shipped.parents):
+        raise ValueError(f"cannot ship {source} into {dest}, which holds it: pass another --dest")
     dest.mkdir(parents=True, exist_ok=True)
+    _clear_policy(dest)
     if (source / POLICY_FILE).exists():
         shutil.copy(source / POLICY_FILE, dest / POLICY_FILE)
     else:
@@ -161,12 +215,12 @@ def check_shipping_rule(source, runs: dict, rule: str | None = None) -> dict:
 
 
 def ship(source, result: dict, dest=None, shipping: dict | None = None, forced: bool = False) -> Path:
-    """Write the run's policy into ``dest`` (default ``agents/policies/<Env>_<algo>``) with the figures recorded,
-    the shipping rule's choice (``shipping``, :func:`check_shipping_rule`) and whether a failed check was
-    overridden (``forced``)."""
+    """Write the run's policy into ``dest`` (:func:`destination`: default ``agents/policies/<Env>_<algo>``) with
+    the figures recorded, the shipping rule's choice (``shipping``, :func:`check_shipping_rule`) and whether a
+    failed check was overridden (``forced``); a previous policy's files there are replaced, none left behind."""
     source = Path(source)
     policy = result["policy"]
-    dest = Path(dest) if dest else agents.POLICY_DIR / f"{policy.env_name}_{policy.algo}"
+    dest = destination(policy, dest)
     meta = _copy_policy(source, policy, dest)
     meta["benchmark"] = result["figures"]
     meta["targets"] = [t.as_dict() for t in result["targets"]]
@@ -184,7 +238,8 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m agents.ship", description=__doc__.splitlines()[0])
     parser.add_argument("source", help="a run or policy directory (e.g. runs/DropTest_ppo_s0/best)")
     parser.add_argument("--suites", help="comma-separated suites whose Retraction targets must hold (default nominal)")
-    parser.add_argument("--dest", help="policy directory (default agents/policies/<Env>_<algo>)")
+    parser.add_argument("--dest", help="policy directory (default agents/policies/<Env>_<algo>, for -v0 policies "
+                        "only; one holding another env id's policy is refused)")  # fmt: skip
     parser.add_argument("--seeds", metavar="DIR", help="also ship the training seeds of DIR (agents.train --seeds' "
                         "or a sweep's directory) into DEST/seeds/seed<k>/")  # fmt: skip
     parser.add_argument("--combination", help="the sweep's combination, when --seeds has several")
@@ -203,6 +258,8 @@ def main(argv=None) -> int:
     suites = args.suites.split(",") if args.suites is not None else None
     try:
         check_suites(policy.env_name, suites)
+        if not args.dry_run:
+            destination(policy, args.dest)  # refused before the benchmark runs
     except ValueError as error:
         parser.error(str(error))
     shipping, forced = None, False

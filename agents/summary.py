@@ -13,15 +13,16 @@ import shlex
 import sys
 from pathlib import Path
 
-from agents.evaluate import interval_text
+from agents.evaluate import interval_text, split_label
 from baselines.targets import CONTEST_SUITE
 
 
 def _labelled(argument: str) -> tuple[str, Path]:
-    """``(label, directory)`` of a ``[LABEL=]DIR`` argument."""
-    label, sep, directory = argument.rpartition("=")
+    """``(label, directory)`` of a ``[LABEL=]DIR`` argument, split as ``agents.evaluate --agent``'s
+    (:func:`agents.evaluate.split_label`); the label defaults to the directory's name."""
+    label, directory = split_label(argument)
     directory = Path(directory)
-    return (label if sep else directory.name), directory
+    return label or directory.name, directory
 
 
 def _suite(evaluation: dict, suite: str, source: Path) -> dict:

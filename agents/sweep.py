@@ -64,6 +64,7 @@ from agents.train import (
     config_from_args,
     headline,
     load_hyperparams,
+    residual_entry,
 )
 from agents.train import parser as train_parser
 
@@ -221,11 +222,7 @@ def trial_config(base: TrainConfig, overrides: dict, seed: int, out, tensorboard
             env_kwargs = _set_path(env_kwargs, path, value)
     if nested["residual"]:
         if residual is None:
-            residual = raw.get("residual") or {}
-            if isinstance(residual, str):
-                from agents.train import _eval_kwargs
-
-                residual = _eval_kwargs(residual)
+            residual = residual_entry(raw.get("residual"))
         for path, value in nested["residual"]:
             residual = _set_path(dict(residual), path, value)
     config = replace(

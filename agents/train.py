@@ -121,6 +121,17 @@ def _eval_kwargs(text: str) -> dict:
     return eval(text, {"nn": nn, "th": th, "dict": dict})  # noqa: S307  (trusted config files, as rl-zoo3)
 
 
+#: The correction bound of ``--residual BASE`` without ``--residual-scale``.
+RESIDUAL_SCALE = 0.3
+
+
+def residual_entry(value) -> dict:
+    """A YAML entry's ``residual`` value as a dict (``{}`` for none); a string is evaluated, as ``policy_kwargs``."""
+    if isinstance(value, str):
+        return dict(_eval_kwargs(value))
+    return dict(value or {})
+
+
 def _schedule(value):
     from stable_baselines3.common.utils import LinearSchedule
 
@@ -166,9 +177,7 @@ def prepare(env_id: str, algo: str, hyperparams: dict, n_envs=None, timesteps=No
         kwargs = dict(env_kwargs)
     # How the run's seed seeds the training members (agents.vec_env.MEMBER_SEEDS): not an SB3 keyword.
     member_seeds = hp.pop("member_seeds", "sb3")
-    residual = hp.pop("residual", None)  # residual RL (agents.residual): not an SB3 keyword
-    if isinstance(residual, str):
-        residual = _eval_kwargs(residual)
+    residual = residual_entry(hp.pop("residual", None))  # residual RL (agents.residual): not an SB3 keyword
     if residual:
         from agents.residual import residual_spec
 
@@ -917,7 +926,8 @@ def parser() -> argparse.ArgumentParser:
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--verbose", type=int, default=1)
     parser.add_argument("--residual", metavar="BASE", help="residual RL on this classical controller (force_tracking)")
-    parser.add_argument("--residual-scale", type=float, default=0.3, help="bound of the correction (default 0.3)")
+    parser.add_argument("--residual-scale", type=float, help=f"bound of the correction (default {RESIDUAL_SCALE} with "
+                        "--residual); without --residual, replaces the scale of the YAML's residual")  # fmt: skip
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--torch-threads", type=int, default=1, help="torch intra-op threads (default 1; 0: torch's)")
     return parser
@@ -945,11 +955,36 @@ def config_from_args(args: argparse.Namespace, command: str | None = None) -> Tr
         device=args.device,
         torch_threads=args.torch_threads or None,
         command=command,
-        residual=None if args.residual is None else {"base": args.residual, "scale": args.residual_scale},
+        residual=residual_from_args(args),
     )
     out = args.out or str(config.out_dir)
     tensorboard = None if args.tensorboard is None else (args.tensorboard or str(Path(out) / "tb"))
     return replace(config, out=out, tensorboard=tensorboard)
+
+
+def residual_from_args(args: argparse.Namespace) -> dict | None:
+    """:attr:`TrainConfig.residual` of ``--residual`` and ``--residual-scale``: ``None`` (the YAML's) without either.
+
+    ``--residual BASE`` is ``{"base": BASE, "scale": --residual-scale or RESIDUAL_SCALE}``; ``--residual-scale``
+    alone is the residual the YAML (with ``--hyperparams``) configures, with that scale.
+
+    Raises:
+        ValueError: ``--residual-scale`` without ``--residual`` for a configuration with no residual.
+    """
+    if args.residual is not None:
+        return {"base": args.residual, "scale": RESIDUAL_SCALE if args.residual_scale is None else args.residual_scale}
+    if args.residual_scale is None:
+        return None
+    env_id = env_id_of(args.env)
+    raw = load_hyperparams(env_id, args.algo, args.conf_file)
+    raw.update(parse_pairs(args.hyperparams))
+    residual = residual_entry(raw.get("residual"))
+    if not residual:
+        conf = args.conf_file or hyperparams_file(args.algo)
+        raise ValueError(
+            f"--residual-scale {args.residual_scale}: {conf} gives {env_id} no residual to scale; pass --residual BASE"
+        )
+    return dict(residual, scale=args.residual_scale)
 
 
 def main(argv=None) -> int:

@@ -43,6 +43,11 @@ def _member_info(info: dict[str, Any], i: int) -> dict[str, Any]:
     return member
 
 
+def _same_options(a: dict[str, Any], b: dict[str, Any]) -> bool:
+    """Whether two members' reset options are equal, array values (``reset_mask``) compared by content."""
+    return a.keys() == b.keys() and all(np.array_equal(a[key], b[key]) for key in a)
+
+
 def spawned_seeds(seed: int, num_members: int) -> list[int]:
     """Member ``i``'s seed for the run seed ``seed``: the state of the ``i``-th child of
     ``numpy.random.SeedSequence(seed)``, as a 63-bit integer (far from the benchmark's small suite seeds)."""
@@ -80,12 +85,27 @@ class SB3VecEnv(VecEnv):
         seed = self._seeds[0]
         if seed is not None and self.member_seeds == "spawn":
             seed = spawned_seeds(seed, self.num_envs)
-        options = self._options[0] or None
-        observations, info = self.env.reset(seed=seed, options=options)
+        observations, info = self.env.reset(seed=seed, options=self._shared_options())
         self._reset_seeds()
         self._reset_options()
         self.reset_infos = self._unbatch(info)
         return observations
+
+    def _shared_options(self) -> dict[str, Any] | None:
+        """The one options dict of the next reset (``set_options``): the vector environment takes one for every
+        member, so members given different options are refused rather than all given member 0's.
+
+        Raises:
+            ValueError: the members' options differ.
+        """
+        first = self._options[0]
+        differing = [i for i, options in enumerate(self._options) if not _same_options(options, first)]
+        if differing:
+            raise ValueError(
+                f"set_options gave members {differing} options other than member 0's ({first!r}); the vector "
+                "environment resets every member with one options dict"
+            )
+        return first or None
 
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = actions
@@ -116,8 +136,13 @@ class SB3VecEnv(VecEnv):
     # vector environment's, for the whole batch.
 
     def get_attr(self, attr_name: str, indices=None) -> list[Any]:
-        """The vector environment's attribute (for the whole batch), once per index."""
-        return [getattr(self.env, attr_name, None) for _ in self._get_indices(indices)]
+        """The vector environment's attribute (for the whole batch), once per index.
+
+        Raises:
+            AttributeError: the vector environment has no attribute ``attr_name`` (SB3's ``has_attr`` reads this).
+        """
+        value = getattr(self.env, attr_name)
+        return [value for _ in self._get_indices(indices)]
 
     def set_attr(self, attr_name: str, value: Any, indices=None) -> None:
         """Set the vector environment's attribute; ``ValueError`` for ``indices`` that leave members out (there

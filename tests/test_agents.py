@@ -204,6 +204,23 @@ def test_train_config_normalizes_is_frozen_and_is_what_the_command_line_builds()
     assert defaults == agent_train.TrainConfig(out="runs/DropTest_ppo_s0", hyperparams={})
 
 
+def test_residual_scale_rescales_the_yamls_residual_and_needs_one(capsys):
+    conf = ROOT / "agents/hyperparams/residual_ppo.yml"
+    raw = agent_train.load_hyperparams(DROP, "ppo", conf)
+    configured = agent_train.prepare(DROP, "ppo", raw).residual
+    assert configured["scale"] == 0.1 and configured["features"]
+    args = agent_train.parser().parse_args(["--conf-file", str(conf), "--residual-scale", "0.05"])
+    config = agent_train.config_from_args(args)
+    # The YAML's residual with the scale given, not the YAML's scale under a command line that says 0.05.
+    trained = agent_train.prepare(DROP, "ppo", dict(raw, residual=config.residual)).residual
+    assert trained == dict(configured, scale=0.05)
+    # Nothing to rescale in the plain ppo.yml: a usage error, not an ignored option.
+    with pytest.raises(SystemExit) as exit_info:
+        agent_train.main(["--residual-scale", "0.1"])
+    assert exit_info.value.code == 2
+    assert "--residual-scale 0.1" in capsys.readouterr().err
+
+
 # Save / load ------------------------------------------------------------------------------------------------
 
 
@@ -228,6 +245,27 @@ def test_loaded_policy_matches_sb3_with_its_normalization(ppo_run):
     venv.close()
     # The best model loads from its own directory, by the same code.
     assert agents.load(out / "best").predict(raw)[0].shape == (4, 1)
+
+
+def test_checkpoint_loads_with_its_own_normalization(ppo_run, tmp_path):
+    import pickle
+    import shutil
+
+    out, _ = ppo_run
+    checkpoint = out / "checkpoints" / "model_1024_steps.zip"
+    stats = out / "checkpoints" / "model_vecnormalize_1024_steps.pkl"  # SB3's CheckpointCallback's name
+    with open(stats, "rb") as handle:
+        expected = pickle.load(handle).obs_rms.mean
+    policy = agents.load(checkpoint)
+    np.testing.assert_array_equal(policy.obs_mean, expected)
+    assert not np.array_equal(policy.obs_mean, agents.load(out).obs_mean)  # not the run's final statistics
+    # A normalized run's checkpoint without its statistics is refused, not loaded acting on raw observations.
+    bare = tmp_path / "run"
+    (bare / "checkpoints").mkdir(parents=True)
+    shutil.copy(out / "train.json", bare / "train.json")
+    shutil.copy(checkpoint, bare / "checkpoints" / checkpoint.name)
+    with pytest.raises(FileNotFoundError, match="normalize="):
+        agents.load(bare / "checkpoints" / checkpoint.name)
 
 
 def _assert_exported_policy_acts_as_the_model(run: Path, dest: Path):

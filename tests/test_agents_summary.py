@@ -46,3 +46,16 @@ def test_rows_are_the_recorded_figures_and_bad_input_is_named(tmp_path):
         summary.summary_table([("sac", record), ("other", other)])
     with pytest.raises(SystemExit):
         summary.main([str(tmp_path)])  # no evaluation.json there
+
+
+def test_labels_split_at_the_first_equals_sign_as_the_evaluate_commands(tmp_path, monkeypatch):
+    from agents.evaluate import _source
+
+    monkeypatch.chdir(tmp_path)
+    assert summary._labelled("SAC=runs/sweep/learning_rate=1e-4") == ("SAC", Path("runs/sweep/learning_rate=1e-4"))
+    assert summary._labelled("runs/sweep/default") == ("default", Path("runs/sweep/default"))
+    combination = tmp_path / "learning_rate=1e-4"  # an existing path is a path, '=' and all
+    combination.mkdir()
+    assert summary._labelled("learning_rate=1e-4") == ("learning_rate=1e-4", Path("learning_rate=1e-4"))
+    assert _source("learning_rate=1e-4") == "learning_rate=1e-4"
+    assert _source("SAC=runs/sweep/learning_rate=1e-4") == ("SAC", "runs/sweep/learning_rate=1e-4")

@@ -116,3 +116,25 @@ def test_attributes_are_the_vector_environment_s_for_the_whole_batch():
         venv.set_attr("spec_note", "one", indices=[1])
     assert venv.get_attr("spec_note", indices=1) == ["batch"]
     venv.close()
+
+
+def test_a_missing_attribute_raises_as_sb3_s_vec_envs_do():
+    venv = SB3VecEnv(_vec(num_envs=2))
+    with pytest.raises(AttributeError, match="nonexistent"):
+        venv.get_attr("nonexistent")
+    assert not venv.has_attr("nonexistent")
+    assert venv.has_attr("num_envs")
+    venv.close()
+
+
+def test_reset_options_are_one_dict_for_every_member():
+    venv = SB3VecEnv(_vec(num_envs=2, sink_rate_range=(2.0, 3.5)))
+    # Equal options for every member (a dict, or a list of equal ones) pin every member alike.
+    venv.set_options([{"sink_rate": 2.5}, {"sink_rate": 2.5}])
+    venv.reset()
+    assert [config.drop.sink_rate for config in venv.env.core.configs] == [2.5, 2.5]
+    # Options that differ by member cannot be given to one reset: refused, not all given member 0's.
+    venv.set_options([{"sink_rate": 2.5}, {"sink_rate": 3.0}])
+    with pytest.raises(ValueError, match=r"members \[1\]"):
+        venv.reset()
+    venv.close()
