@@ -212,6 +212,11 @@ def in_service_metrics(
     }
 
 
+def _over_floor(peak: float, floor: float) -> float:
+    """``peak / floor``; NaN for a drop with nothing to absorb (a zero floor: full lift, no sink rate)."""
+    return peak / floor if floor > 0.0 else math.nan
+
+
 def drop_metrics(
     time: np.ndarray,
     stroke: np.ndarray,
@@ -232,7 +237,8 @@ def drop_metrics(
     ``peak_ground_force_W``, ``peak_strut_force_W``, ``ideal_ratio`` (peak ground
     force over the loose floor), ``bound_ratio`` (peak ground force over the tight
     bound :func:`flat_force_bound` of this drop's config, with the whole stroke:
-    1.0 is the flat strut force no controller can beat).  Given ``in_service``, a
+    1.0 is the flat strut force no controller can beat); both ratios are NaN for a
+    drop with nothing to absorb (full lift and no sink rate, a zero floor).  Given ``in_service``, a
     mapping with the :data:`IN_SERVICE_SERIES`, also :func:`in_service_metrics`'
     keys; :func:`gear_env.simulate.drop_test` passes them when the config's
     in-service physics is on (``config.in_service``), so a v0 drop reports what it
@@ -256,8 +262,8 @@ def drop_metrics(
         "weight": weight,
         "peak_ground_force_W": peak_ground / weight,
         "peak_strut_force_W": peak_strut / weight,
-        "ideal_ratio": peak_ground / ideal,
-        "bound_ratio": peak_ground / flat_force_bound(config),
+        "ideal_ratio": _over_floor(peak_ground, ideal),
+        "bound_ratio": _over_floor(peak_ground, flat_force_bound(config)),
     } | (
         {} if in_service is None else in_service_metrics(time, stroke, stroke_rate, tire_deflection, in_service, config)
     )

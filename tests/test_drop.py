@@ -57,26 +57,41 @@ def test_flat_force_bound_is_the_tight_bound_of_model_md(config, reserve, expect
     assert force > metrics.ideal_peak_force(config)
 
 
+def test_a_drop_with_nothing_to_absorb_has_no_ratio_to_its_floor():
+    """Full lift and no sink rate: both floors are 0 N, and the ratios NaN (they divided by zero)."""
+    config = replace(NOMINAL, drop=replace(NOMINAL.drop, sink_rate=0.0, lift_ratio=1.0))
+    figures = simulate.drop_test(config, t_end=0.2).metrics
+    assert metrics.ideal_peak_force(config) == 0.0 and metrics.flat_force_bound(config) == 0.0
+    assert math.isnan(figures["ideal_ratio"]) and math.isnan(figures["bound_ratio"])
+    assert figures["peak_ground_force"] > 0.0  # the unsprung mass still rests on the tire
+
+
 def test_flat_force_bound_rejects_a_reserve_outside_0_1():
     for reserve in (-0.1, 1.0, True, float("nan"), "0.05", None):
         with pytest.raises(ValueError, match="stroke_reserve"):
             metrics.flat_force_bound(NOMINAL, stroke_reserve=reserve)
 
 
-@pytest.mark.parametrize("height_in", [6.71, 18.65, 26.85])
-def test_free_fall_reaches_touchdown_speed(height_in):
-    config = replace(NOMINAL, drop=DropParams(sink_rate=0.0, drop_height=units.from_in(height_in)))
-    run = simulate.drop_test(config, t_end=0.5)
+@pytest.mark.parametrize(("height_in", "lift"), [(6.71, 0.0), (18.65, 0.0), (26.85, 0.0), (18.65, 0.5)])
+def test_free_fall_reaches_touchdown_speed(height_in, lift):
+    """MODEL.md section 3's free falls land at 6, 10 and 12 ft/s; with lift, held during the fall, at
+    ``DropParams.touchdown_speed``'s ``√(2·(1 − λ)·g·h)``, which the bounds take the drop's energy from."""
+    drop = DropParams(sink_rate=0.0, drop_height=units.from_in(height_in), lift_ratio=lift)
+    config = replace(NOMINAL, drop=drop)
+    run = simulate.drop_test(config, t_end=0.6)
     deflection = run["tire_deflection"]
     i = int(np.argmax(deflection > 0.0))
     # Interpolate the unsprung speed to the instant of contact.
     w = -deflection[i - 1] / (deflection[i] - deflection[i - 1])
     speed = (1 - w) * run["unsprung_velocity"][i - 1] + w * run["unsprung_velocity"][i]
-    expected = {6.71: 6.0, 18.65: 10.0, 26.85: 12.0}[height_in]
+    expected = {6.71: 6.0, 18.65: 10.0, 26.85: 12.0}[height_in] * math.sqrt(1.0 - lift)
     assert units.to_ft_per_s(speed) == pytest.approx(expected, rel=1e-3)
-    # In free fall the strut rests on its extension stop, in equilibrium with the preload.
+    assert speed == pytest.approx(drop.touchdown_speed, rel=1e-3)
+    # In free fall the strut rests on its extension stop, in equilibrium with the preload; with lift it holds the
+    # wheel up to the body's acceleration, (1 - λ)·g, with λ·m·g.
     assert np.all(run["stroke"][:i] < 0.0)
-    assert np.all(np.abs(run["strut_force"][: i - 1]) < 1.0)
+    carried = -lift * drop.unsprung_mass * units.STANDARD_GRAVITY
+    np.testing.assert_allclose(run["strut_force"][: i - 1], carried, atol=1.0)
 
 
 def test_lumped_mass_gas_only_validation_figure():
@@ -87,6 +102,17 @@ def test_lumped_mass_gas_only_validation_figure():
     # Nothing dissipates: it rebounds to full extension.
     assert run["stroke"][-1] < 0.5 * run.metrics["max_stroke"]
     assert np.min(run["stroke_rate"]) < -0.9 * units.from_ft_per_s(10.0)
+
+
+@pytest.mark.parametrize("mass", [1.0, 5.0, 50.0])
+def test_a_light_lumped_mass_stays_stable_on_its_extension_stop(mass):
+    """The preload drives a light mass into the extension stop, whose rate (about 1e5 1/s at 5 kg) the sub-step
+    rule did not count: RK4 diverged. Counted, it rests there as a much finer step has it (1e-6 s: -0.222 mm)."""
+    run = simulate.lumped_mass(StrutParams(), mass, 0.0, duration=0.05)
+    fine = simulate.lumped_mass(StrutParams(), mass, 0.0, duration=0.05, max_substep=1e-6)
+    assert np.all(np.isfinite(run["stroke"]))
+    assert run["stroke"].min() == pytest.approx(fine["stroke"].min(), rel=1e-3)
+    assert run["stroke"].min() < 0.0  # on the stop
 
 
 def test_dual_friction_settles_at_static_equilibrium_single_does_not():

@@ -88,8 +88,15 @@ class DropParams:
 
     @property
     def touchdown_speed(self) -> float:
-        """``v_td = √(v0² + 2·g·h)`` (m/s)."""
-        return math.sqrt(self.sink_rate**2 + 2.0 * units.STANDARD_GRAVITY * self.drop_height)
+        """``v_td = √(v0² + 2·(1 − λ)·g·h)`` (m/s): the speed the simulated fall reaches the ground at.
+
+        MODEL.md section 3 writes ``√(v0² + 2·g·h)`` but holds the lift constant for the whole test, the fall
+        included, as the simulation does, so a fall from ``h`` with lift accelerates at ``(1 − λ)·g``: the
+        formula without ``(1 − λ)`` put a raised drop's energy, and the bounds computed from it, above what
+        lands (at λ = 0.5 and 18.65 in, 10 ft/s against the 7.07 landed). The same value at λ = 0 or h = 0.
+        """
+        fall = 2.0 * (1.0 - self.lift_ratio) * units.STANDARD_GRAVITY * self.drop_height
+        return math.sqrt(self.sink_rate**2 + fall)
 
 
 @dataclass(frozen=True)

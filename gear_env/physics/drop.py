@@ -307,12 +307,17 @@ def lumped_derivatives(state, params, command, out):
 
 @kernel
 def lumped_stiffness_rate(state, params, command):
-    """Fastest decay rate (1/s) of the orifice damping on the lumped mass (and of the thermal gas)."""
+    """Fastest decay rate (1/s) of the orifice damping on the lumped mass (and of the thermal gas), and of the end
+    stops, ``c_stop/m + √(k_stop/m)``, whether engaged or not: a light mass that the preload drives into the
+    extension stop gets there within a step it began off the stop, and diverged (about 1e5 1/s at 1 kg, against
+    170 at the paper's 4,536 kg, far below its accuracy bound)."""
+    stroke = state[..., STROKE]
     stroke_rate = state[..., STROKE_RATE]
+    mass = params[..., LUMPED_MASS]
     area = st.flow_area(stroke_rate, command[..., 0], params)
-    return st.orifice_stiffness_rate(stroke_rate, area, params, params[..., LUMPED_MASS]) + st.gas_stiffness_rate(
-        state[..., STROKE], stroke_rate, params
-    )
+    stop = params[..., st.STOP_DAMPING] / mass + np.sqrt(params[..., st.STOP_STIFFNESS] / mass)
+    orifice = st.orifice_stiffness_rate(stroke_rate, area, params, mass)
+    return orifice + st.gas_stiffness_rate(stroke, stroke_rate, params) + stop
 
 
 def lumped_initial_state(strut, sink_rate: float) -> np.ndarray:
