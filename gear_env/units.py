@@ -15,6 +15,8 @@ STANDARD_GRAVITY = 9.80665  # m/s², exact by definition
 
 LBF = 4.4482216152605  # N
 INCH = 0.0254  # m
+# 12·INCH is one unit in the last place below 0.3048; kept, as the v0 results were recorded with it (a 10 ft/s
+# sink rate of 3.0479999999999996 m/s), and they reproduce bit for bit.
 FOOT = 12.0 * INCH  # m
 PSI = 6894.757293168  # Pa (lbf/in²)
 POUND_MASS = 0.45359237  # kg

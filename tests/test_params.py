@@ -1,8 +1,10 @@
 from dataclasses import replace
 
+import numpy as np
 import pytest
 
 from gear_env import DropParams, DropTestConfig, StrutParams, TireParams, presets, units
+from gear_env.params.retraction import RetractionConfig, RetractionGeometry, RetractionLoads
 
 
 def test_defaults_are_the_papers_strut():
@@ -69,6 +71,29 @@ def test_replace_revalidates():
         (lambda: TireParams(slip_scale=0.0), "TireParams.slip_scale", "0.0"),
         (lambda: DropParams(horizontal_speed=-60.0), "DropParams.horizontal_speed", "-60.0"),
         (lambda: DropParams(ambient_temperature=-40.0), "DropParams.ambient_temperature", "-40.0"),
+        # An int beyond a float's range (OverflowError before), and the retraction's table and geometry.
+        (lambda: DropParams(sprung_mass=10**400), "DropParams.sprung_mass", "1000000"),
+        (
+            lambda: RetractionConfig(reference_table=((-0.42, 0.0), (1e3, 2e3))),
+            "RetractionConfig.reference_table",
+            "-0.42",
+        ),
+        (
+            lambda: RetractionConfig(reference_table=(("0", "0.42"), (1e3, 2e3))),
+            "RetractionConfig.reference_table",
+            "'0'",
+        ),
+        (
+            lambda: RetractionConfig(reference_table=((0.0, 0.42), (True, True))),
+            "RetractionConfig.reference_table",
+            "True",
+        ),
+        (
+            lambda: RetractionGeometry(leg_attach_distance=5.0, airframe_attach_x=10.0, airframe_attach_z=5.0),
+            "RetractionGeometry.leg_attach_distance",
+            "5.0",
+        ),
+        (lambda: RetractionGeometry(latch=1), "RetractionGeometry.latch", "1"),
     ],
 )
 def test_bad_field_raises_naming_field_and_value(make, field, value):
@@ -76,6 +101,12 @@ def test_bad_field_raises_naming_field_and_value(make, field, value):
         make()
     assert field in str(error.value)
     assert value in str(error.value)
+
+
+def test_a_flag_may_be_a_numpy_bool_and_is_kept_as_a_python_bool():
+    """As the environments' flags (check_flag): ``np.True_`` was refused."""
+    assert RetractionGeometry(latch=np.bool_(True)).latch is True
+    assert RetractionLoads(piston_weight=np.bool_(False)).piston_weight is False
 
 
 def test_preload_not_below_static_load_raises():

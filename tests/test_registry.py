@@ -154,6 +154,28 @@ def test_single_and_vector_take_the_same_seeds(env):
 
 
 @pytest.mark.parametrize("env", SPECS, ids=lambda env: env.id)
+def test_a_config_of_another_type_is_refused_by_name(env):
+    """Before anything reads it (the vector envs and DropTest-v1 read its duration first: AttributeError)."""
+    other = {"DropTest": "Retraction", "Retraction": "Actuator", "Actuator": "DropTest"}[env.name]
+    for bad in ("x", VERSIONS[f"gear_env/{other}-v0"].vector_class.Simulator.DEFAULT_CONFIG):
+        with pytest.raises(ValueError, match=r"^config must be an? \w+Config, got"):
+            gym.make(env.id, config=bad)
+        with pytest.raises(ValueError, match=r"^config must be an? \w+Config, got"):
+            gym.make_vec(env.id, num_envs=2, config=bad)
+
+
+@pytest.mark.parametrize("env", SPECS, ids=lambda env: env.id)
+def test_a_bad_recording_capacity_or_a_huge_range_bound_is_named(env):
+    simulator = env.vector_class.Simulator
+    for bad in (0, 2.5, True, "3"):
+        with pytest.raises(ValueError, match="^capacity must be"):
+            simulator(1, capacity=bad)
+    keyword = next(iter(simulator.KNOB_RANGES.values()))
+    with pytest.raises(ValueError, match=f"^{keyword} must be"):
+        gym.make_vec(env.id, num_envs=2, **{keyword: (0, 10**400)})  # OverflowError before
+
+
+@pytest.mark.parametrize("env", SPECS, ids=lambda env: env.id)
 def test_a_bad_number_of_environments_is_named(env):
     for bad in (0, 2.0, True):
         with pytest.raises(ValueError, match=r"^num_envs must be"):

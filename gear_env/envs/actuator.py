@@ -211,6 +211,7 @@ class ActuatorSimulator(Simulator):
     """
 
     NAME, DEFAULT_CONFIG, STATE = "actuator test", presets.PAPER_ACTUATOR_TEST, ac.ACTUATOR_STATE
+    CONFIG_TYPE = ActuatorTestConfig
     KNOBS, KNOB_RANGES, INFO_KEYS, RECORD, OBS_LOW, OBS_HIGH = KNOBS, KNOB_RANGES, INFO_KEYS, RECORD, OBS_LOW, OBS_HIGH
 
     def __init__(
@@ -226,8 +227,7 @@ class ActuatorSimulator(Simulator):
         record: bool = True,
         capacity: int | None = None,
     ):
-        if not isinstance(config, ActuatorTestConfig):
-            raise ValueError(f"config must be an ActuatorTestConfig, got {config!r}")
+        self.check_config(config)
         if actuator_model is not None:
             if actuator_model not in ACTUATOR_MODELS:
                 known = list(ACTUATOR_MODELS)

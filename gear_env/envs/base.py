@@ -197,7 +197,7 @@ class GearVectorEnv(gym.vector.VectorEnv):
         self.metadata = dict(self.metadata, autoreset_mode=self.autoreset_mode)
         self.render_mode = render_mode
         num_envs = check_count("num_envs", num_envs)
-        config = self.Simulator.DEFAULT_CONFIG if config is None else config
+        config = self.Simulator.check_config(self.Simulator.DEFAULT_CONFIG if config is None else config)
         duration_steps = self.Simulator.duration_steps_for(config)
         steps = duration_steps if max_episode_steps is None else check_count("max_episode_steps", max_episode_steps)
         # A 0-d array: comparing the step counts with it is a third of the cost of comparing with a Python int.

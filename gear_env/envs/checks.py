@@ -7,7 +7,7 @@ from collections.abc import Mapping
 import numpy as np
 from gymnasium.vector import AutoresetMode
 
-from gear_env.params._checks import count, finite
+from gear_env.params._checks import count, finite, is_finite_number
 
 
 def check_range(name, value):
@@ -19,7 +19,7 @@ def check_range(name, value):
         if any(isinstance(v, bool) or not isinstance(v, numbers.Real) for v in pair):
             raise TypeError("not numbers")  # a string of digits or a bool is not a bound
         low, high = (float(v) for v in pair)
-    except (TypeError, ValueError) as error:
+    except (TypeError, ValueError, OverflowError) as error:
         raise ValueError(f"{name} must be None or a (low, high) pair of numbers, got {value!r}") from error
     if not (math.isfinite(low) and math.isfinite(high)) or low > high:
         raise ValueError(f"{name} must be a finite (low, high) pair with low <= high, got {value!r}")
@@ -28,7 +28,7 @@ def check_range(name, value):
 
 def check_weight(name, value):
     """A finite non-negative reward weight, as a float; ``ValueError`` naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) or value < 0:
+    if not is_finite_number(value) or value < 0:
         raise ValueError(f"{name} must be a finite non-negative number, got {value!r}")
     return float(value)
 

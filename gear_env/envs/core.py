@@ -94,6 +94,8 @@ class Simulator:
     INFO_KEYS = ()
     #: Columns of the recorded trajectory.
     RECORD = ()
+    #: The type of the configs (:meth:`check_config`).
+    CONFIG_TYPE = object
     #: Observation bounds (float32).
     OBS_LOW = np.zeros(0, np.float32)
     OBS_HIGH = np.zeros(0, np.float32)
@@ -107,6 +109,14 @@ class Simulator:
         info_of = dict_of_values(cls.INFO_KEYS)
         info_of.__qualname__ = f"{cls.__qualname__}._info_of"
         cls._info_of = staticmethod(info_of)
+
+    @classmethod
+    def check_config(cls, config):
+        """``config``, refused with a ``ValueError`` unless a :attr:`CONFIG_TYPE` (before anything reads it)."""
+        if not isinstance(config, cls.CONFIG_TYPE):
+            name = cls.CONFIG_TYPE.__name__
+            raise ValueError(f"config must be {'an' if name[0] in 'AEIOU' else 'a'} {name}, got {config!r}")
+        return config
 
     @classmethod
     def duration_steps_for(cls, config) -> int:
@@ -135,7 +145,7 @@ class Simulator:
         self.terminated = np.zeros(n, dtype=np.bool_)
         self.configs = [nominal] * n
         self.record = check_flag("record", record)
-        capacity = self.duration_steps + 1 if capacity is None else int(capacity)
+        capacity = self.duration_steps + 1 if capacity is None else check_count("capacity", capacity)
         self.trajectory = np.zeros((capacity if record else 0, n, len(self.RECORD)))
         self.all_members = np.ones(n, dtype=np.bool_)
         self._bad = np.zeros(n, dtype=np.bool_)

@@ -323,6 +323,7 @@ class DropTestSimulator(Simulator):
     """
 
     NAME, DEFAULT_CONFIG, STATE = "drop test", presets.F15_DROP_TEST, dp.DROP_STATE
+    CONFIG_TYPE = DropTestConfig
     KNOBS, KNOB_RANGES, INFO_KEYS, RECORD, OBS_LOW, OBS_HIGH = KNOBS, KNOB_RANGES, INFO_KEYS, RECORD, OBS_LOW, OBS_HIGH
     # float64 copies for the kernel.
     _low, _high = OBS_LOW.astype(np.float64), OBS_HIGH.astype(np.float64)
@@ -345,8 +346,7 @@ class DropTestSimulator(Simulator):
         record: bool = True,
         capacity: int | None = None,
     ):
-        if not isinstance(config, DropTestConfig):
-            raise ValueError(f"config must be a DropTestConfig, got {config!r}")
+        self.check_config(config)
         bottoming_penalty = check_weight("bottoming_penalty", bottoming_penalty)
         bounce_penalty = check_weight("bounce_penalty", bounce_penalty)
         given = {
@@ -730,7 +730,7 @@ class DropTestInServiceSimulator(DropTestSimulator):
         self.sensors = sensors.scaled(sensor_noise_scale, sensor_bias_scale, sensor_delay)
         # A delay of the whole episode shows nothing but the first reading, and its delay line (N·(d + 1)
         # rows) would be allocated for nothing: 10**12 steps was a MemoryError.
-        episode_steps = self.duration_steps_for(config)
+        episode_steps = self.duration_steps_for(self.check_config(config))
         if self.sensors.delay >= episode_steps:
             raise ValueError(
                 f"sensor_delay must be shorter than the episode ({episode_steps} steps of {config.time_step} s), "

@@ -289,6 +289,7 @@ class RetractionSimulator(Simulator):
     """
 
     NAME, DEFAULT_CONFIG, STATE = "retraction", presets.F15_RETRACTION, rt.RETRACTION_STATE
+    CONFIG_TYPE = RetractionConfig
     KNOBS, KNOB_RANGES, INFO_KEYS, RECORD, OBS_LOW, OBS_HIGH = KNOBS, KNOB_RANGES, INFO_KEYS, RECORD, OBS_LOW, OBS_HIGH
     #: The up-lock hook's torque limit (N·m) of the metrics' ``lock_overload``; ``None``: the config's (v0 records no
     #: hook torque).
@@ -311,8 +312,7 @@ class RetractionSimulator(Simulator):
         record: bool = True,
         capacity: int | None = None,
     ):
-        if not isinstance(config, RetractionConfig):
-            raise ValueError(f"config must be a RetractionConfig, got {config!r}")
+        self.check_config(config)
         weights = {
             name: check_weight(name, value)
             for name, value in (
@@ -715,8 +715,7 @@ class RetractionInServiceSimulator(RetractionSimulator):
         lock_observation: bool = True,
         **kwargs,
     ):
-        if not isinstance(config, RetractionConfig):
-            raise ValueError(f"config must be a RetractionConfig, got {config!r}")
+        self.check_config(config)
         if not config.geometry.latch:
             raise ValueError("config.geometry.latch must be True for Retraction-v1 (the hook ends the episode)")
         penalty = check_weight("lock_penalty", lock_penalty)

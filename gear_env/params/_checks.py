@@ -7,10 +7,29 @@ configuration fails where it is made, not deep inside an integration.
 import math
 import numbers
 
+import numpy as np
+
+
+def is_finite_number(value) -> bool:
+    """Whether ``value`` is a real number (not a bool) that a float holds finitely."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an int beyond a float's range
+        return False
+
 
 def finite(name, value):
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+    if not is_finite_number(value):
         raise ValueError(f"{name} must be a finite number, got {value!r}")
+
+
+def flag(name, value) -> bool:
+    """``True`` or ``False`` (a NumPy bool too, as the environments' flags), as a Python bool."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
 
 
 def positive(name, value):

@@ -150,13 +150,17 @@ class RetractionGeometry:
             _checks.positive(f"RetractionGeometry.{name}", getattr(self, name))
         _checks.non_negative("RetractionGeometry.strut_inner_diameter", self.strut_inner_diameter)
         _checks.non_negative("RetractionGeometry.stop_damping", self.stop_damping)
-        if not isinstance(self.latch, bool):
-            raise ValueError(f"RetractionGeometry.latch must be True or False, got {self.latch!r}")
+        object.__setattr__(self, "latch", _checks.flag("RetractionGeometry.latch", self.latch))
         _checks.positive("RetractionGeometry.lock_stiffness", self.lock_stiffness)
         _checks.non_negative("RetractionGeometry.lock_damping", self.lock_damping)
         for name in ("lock_torque_limit", "chamber_dead_volume"):
             if getattr(self, name) is not None:
                 _checks.positive(f"RetractionGeometry.{name}", getattr(self, name))
+        if self.leg_attach_distance > self.axle_distance:
+            raise ValueError(
+                f"RetractionGeometry.leg_attach_distance must be on the leg, at most its length to the axle "
+                f"({self.axle_distance!r} m), got {self.leg_attach_distance!r}"
+            )
         if self.strut_inner_diameter >= self.strut_outer_diameter:
             raise ValueError(
                 f"RetractionGeometry.strut_inner_diameter must be below strut_outer_diameter "
@@ -262,8 +266,7 @@ class RetractionLoads:
             _checks.non_negative(f"RetractionLoads.{name}", getattr(self, name))
         _checks.positive("RetractionLoads.air_density", self.air_density)
         _checks.positive("RetractionLoads.hinge_cutoff_rate", self.hinge_cutoff_rate)
-        if not isinstance(self.piston_weight, bool):
-            raise ValueError(f"RetractionLoads.piston_weight must be True or False, got {self.piston_weight!r}")
+        object.__setattr__(self, "piston_weight", _checks.flag("RetractionLoads.piston_weight", self.piston_weight))
 
 
 def retraction_actuator(geometry: RetractionGeometry | None = None) -> ActuatorParams:
@@ -380,6 +383,9 @@ class RetractionConfig:
                     f"RetractionConfig.reference_table must be two sequences (stroke, force), got "
                     f"{self.reference_table!r}"
                 ) from error
+            for column in self.reference_table:
+                for value in column:  # numbers, not the strings or flags that float() converts
+                    _checks.finite("RetractionConfig.reference_table values", value)
             if stroke.ndim != 1 or stroke.shape != force.shape or stroke.size < 2:
                 raise ValueError(
                     f"RetractionConfig.reference_table must hold two equal 1-D sequences of at least 2 values, "
@@ -389,6 +395,11 @@ class RetractionConfig:
                 raise ValueError(
                     "RetractionConfig.reference_table must be finite with strictly increasing stroke, got "
                     f"{self.reference_table!r}"
+                )
+            if stroke[0] < 0.0:
+                # A stroke is the actuator's travel from rest, and the last one scales the observation.
+                raise ValueError(
+                    f"RetractionConfig.reference_table's strokes must be non-negative, got {self.reference_table!r}"
                 )
             if not np.any(force != 0.0):
                 # The path's peak |F| scales the observation and the peak limit.
