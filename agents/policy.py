@@ -462,8 +462,10 @@ def policy_seeds(folder) -> dict[int, Path]:
 
 
 def shipped_agents() -> list[tuple[str, Path]]:
-    """``(algo, directory)`` of every shipped policy (:func:`shipped_policies`), the label and source
-    :func:`register_agents` gives them.
+    """``(label, directory)`` of every shipped policy (:func:`shipped_policies`), the label and source
+    :func:`register_agents` gives them: the algorithm, then ``<algo>-2``, ... for another policy of the same
+    algorithm and environment name (a ``-v1`` policy shipped with ``--dest`` beside the ``-v0`` one), as
+    :func:`register_agents` labels the sources it is given, rather than one replacing the other.
 
     Raises:
         ValueError: a directory ``<Env>_<algo>`` whose policy is not of the id ``<Env>`` names (its ``-v0``,
@@ -471,12 +473,16 @@ def shipped_agents() -> list[tuple[str, Path]]:
     """
     from gear_env.registry import ENVS
 
-    found = []
-    for folder in shipped_policies():
+    found, counts = [], {}
+    # The default folders (<Env>_<algo>, the -v0 policies) first: theirs are the plain labels the results name.
+    for folder in sorted(shipped_policies(), key=lambda folder: folder.name.rpartition("_")[0] not in ENVS):
         env, _, algo = folder.name.rpartition("_")
+        recorded = _resolve(folder)[3].get("env_id")
         requested = env_id_of(env) if env in ENVS else None  # another name (an explicit --dest) says nothing
-        check_env_id(folder, _resolve(folder)[3].get("env_id"), requested)
-        found.append((algo, folder))
+        check_env_id(folder, recorded, requested)
+        key = (algo, env_name(recorded or env))
+        counts[key] = counts.get(key, 0) + 1
+        found.append((algo if counts[key] == 1 else f"{algo}-{counts[key]}", folder))
     return found
 
 

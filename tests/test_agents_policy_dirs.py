@@ -62,6 +62,15 @@ def _result(source: Path) -> dict:
     return {"policy": agents.load(source), "figures": {}, "targets": []}
 
 
+def test_two_shipped_policies_of_one_algorithm_and_environment_get_two_labels(policy_dir):
+    """A -v1 policy shipped with --dest beside the -v0 one: agent:sac and agent:sac-2, as register_agents labels
+    the sources it is given (the second replaced the first)."""
+    _copy(policy_dir / "DropTest_sac")
+    _copy(policy_dir / "DropTest-v1_sac", V1)
+    assert agents.shipped_agents() == [("sac", policy_dir / "DropTest_sac"), ("sac-2", policy_dir / "DropTest-v1_sac")]
+    assert agents.register_agents() == ["agent:sac", "agent:sac-2"]
+
+
 def test_ship_refuses_a_directory_of_another_env_id(tmp_path, policy_dir):
     v1 = _copy(tmp_path / "v1_run", V1)
     # The default destination DropTest_sac is -v0's, even when nothing is shipped there yet.
