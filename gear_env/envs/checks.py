@@ -4,10 +4,9 @@ import math
 import numbers
 from collections.abc import Mapping
 
-import numpy as np
 from gymnasium.vector import AutoresetMode
 
-from gear_env.params._checks import count, finite, is_finite_number
+from gear_env.params._checks import count, finite, flag, is_finite_number
 
 
 def check_range(name, value):
@@ -51,9 +50,7 @@ def check_options(options) -> dict:
 def check_flag(name, value) -> bool:
     """``True`` or ``False`` (a NumPy bool too), as a bool; ``ValueError`` naming ``name`` for anything else (a
     string such as ``"no"`` is truthy, and would have switched the option on)."""
-    if not isinstance(value, (bool, np.bool_)):
-        raise ValueError(f"{name} must be True or False, got {value!r}")
-    return bool(value)
+    return flag(name, value)
 
 
 def check_count(name, value, least=1):
