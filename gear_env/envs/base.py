@@ -254,8 +254,7 @@ class GearVectorEnv(gym.vector.VectorEnv):
     def _generator(self, i):
         """Member ``i``'s generator for an autoreset; unseeded, as ``reset(seed=None)`` makes it, when the
         environment is stepped to an episode's end before any reset."""
-        if self._rngs[i] is None:
-            self._seed(i, None)
+        self._seed(i, None)  # makes one only where the member has none
         return self._rngs[i]
 
     def reset(self, *, seed=None, options=None):
