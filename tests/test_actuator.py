@@ -128,6 +128,25 @@ def test_relief_valve_keeps_pressure_below_supply(model, direction):
     assert direction * state[0, ac.Y] == pytest.approx(actuator.piston_area * supply / 1.0e6, rel=0.03)
 
 
+@pytest.mark.parametrize("load", [3.0e3, -3.0e3])
+def test_a_closed_valve_holds_a_load_on_the_oil_and_load_springs(load):
+    """Valve shut, no leakage: from rest the load compresses the oil to ``c_y·P_L = K·y + F_load`` and the
+    piston settles at ``y = −F_load/(K + K_B·c_y²/V)`` (a load opposing positive ``y`` pushes it back)."""
+    base = ActuatorParams(leakage_coefficient=0.0, flow_pressure_coefficient=0.0, load_force=load)
+    oil = base.bulk_modulus * base.piston_area**2 / base.chamber_volume
+    critical = 2.0 * np.sqrt((oil + base.load_stiffness) * base.mass)
+    actuator = replace(base, damping=critical)  # a 1.2 s time constant: 30 s settle to far below 1e-6
+    params = ac.pack_actuator(actuator)[None, :]
+    state = np.zeros((1, 3))
+    for _ in range(600):
+        integrate.advance(integrate.ACTUATOR, state, params, np.zeros((1, 1)), 0.05, 0.01)
+    settled = -load / (actuator.load_stiffness + oil)
+    assert state[0, ac.Y] == pytest.approx(settled, rel=1e-6)
+    assert actuator.piston_area * state[0, ac.PRESSURE] == pytest.approx(
+        actuator.load_stiffness * settled + load, rel=1e-6
+    )
+
+
 def test_valve_laws_by_hand():
     actuator = ActuatorParams()
     params = ac.pack_actuator(actuator)
@@ -175,15 +194,18 @@ def test_relief_factor_scalar_and_array():
 
 def test_derivatives_batch_equals_rows(rng):
     models = ["simple", "compressible", "turbulent"]
-    params = np.stack([ac.pack_actuator(ActuatorParams(model=m)) for m in models])
+    # A load on every row: no preset has one, and its sign is the equation's, not a default's.
+    params = np.stack([ac.pack_actuator(ActuatorParams(model=m, load_force=300.0)) for m in models])
     state = np.column_stack([rng.normal(0, 0.05, 3), rng.normal(0, 0.05, 3), rng.normal(0, 1e5, 3)])
     command = rng.uniform(-1, 1, (3, 1))
     batch, rates = check_batch_equals_rows(ac.actuator_derivatives, ac.actuator_stiffness_rate, state, params, command)
     # Compressible: the equations of MODEL.md section 5 by hand.
-    a = ActuatorParams()
+    a = ActuatorParams(load_force=300.0)
     y, v, p = state[1]
     x = command[1, 0]
-    assert batch[1, 1] == pytest.approx((a.piston_area * p - a.damping * v - a.load_stiffness * y) / a.mass)
+    assert batch[1, 1] == pytest.approx(
+        (a.piston_area * p - a.damping * v - a.load_stiffness * y - a.load_force) / a.mass, rel=1e-12
+    )
     q = a.flow_gain * x - a.flow_pressure_coefficient * p
     assert batch[1, 2] == pytest.approx(
         a.bulk_modulus / a.chamber_volume * (q - a.leakage_coefficient * p - a.piston_area * v), rel=1e-12

@@ -9,7 +9,7 @@ from scipy.integrate import solve_ivp
 
 from gear_env import presets, units
 from gear_env.params.actuator import ActuatorParams
-from gear_env.params.retraction import RetractionConfig, RetractionGeometry, RetractionLoads
+from gear_env.params.retraction import RetractionConfig, RetractionGeometry, RetractionLoads, _length_and_rate
 from gear_env.physics import integrate
 from gear_env.physics import retraction as rt
 from gear_env.simulate.retraction import retraction
@@ -57,6 +57,32 @@ def test_length_rate_matches_central_differences(offset):
     )
     # Scalar calls agree with the array ones.
     assert rt.actuator_length_rate(theta[7], *[float(a) for a in args]) == pytest.approx(rate[7], rel=1e-14)
+
+
+def test_the_linkage_is_measured_from_the_trunnion():
+    """Moving the trunnion moves the leg's end with it; moving the trunnion and the airframe end together
+    changes nothing (the kernels, the validation's copy of ``ℓ`` and a whole retraction)."""
+    g = CONFIG.geometry
+    shift = (0.1, -0.05)
+    moved = replace(CONFIG, geometry=replace(g, trunnion_x=shift[0], trunnion_z=shift[1]))
+    # At the down-lock the leg's end is at T + (n, −a) in the airframe's axes.
+    length = rt.linkage(np.array([0.0]), rt.pack_retraction(moved))[0][0]
+    end_x, end_z = shift[0] + g.leg_attach_offset, shift[1] - g.leg_attach_distance
+    expected = np.hypot(end_x - g.airframe_attach_x, end_z - g.airframe_attach_z)
+    assert length == pytest.approx(expected, rel=1e-14)
+    attach = {"airframe_attach_x": g.airframe_attach_x + shift[0], "airframe_attach_z": g.airframe_attach_z + shift[1]}
+    both = replace(moved, geometry=replace(moved.geometry, **attach))
+    theta = np.linspace(0.0, g.up_lock_angle, 9)
+    np.testing.assert_allclose(
+        rt.linkage(theta, rt.pack_retraction(both)), rt.linkage(theta, rt.pack_retraction(CONFIG)), rtol=1e-12
+    )
+    # The parameters' validation measures the linkage with its own copy of ℓ(θ) and ℓ'(θ): the same numbers.
+    for config in (moved, both):
+        mine = _length_and_rate(config.geometry, theta)
+        np.testing.assert_allclose(mine, rt.linkage(theta, rt.pack_retraction(config))[:2], rtol=1e-12)
+    shifted, nominal = retraction(both).metrics, retraction(CONFIG).metrics
+    assert shifted["retraction_time"] == pytest.approx(nominal["retraction_time"], rel=1e-9)
+    assert shifted["peak_actuator_force"] == pytest.approx(nominal["peak_actuator_force"], rel=1e-9)
 
 
 def test_default_linkage_numbers():
