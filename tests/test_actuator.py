@@ -226,6 +226,7 @@ def test_half_sine_input():
     [
         ({"bulk_modulus": -1.0}, "ActuatorParams.bulk_modulus"),
         ({"mass": 0.0}, "ActuatorParams.mass"),
+        ({"transition_pressure": 3.0e7}, "ActuatorParams.transition_pressure"),
         ({"leakage_coefficient": -1e-12}, "ActuatorParams.leakage_coefficient"),
         ({"model": "magic"}, "ActuatorParams.model"),
         ({"relief_band": 3.0e7}, "ActuatorParams.relief_band"),

@@ -134,11 +134,15 @@ def test_ground_force_settles_at_the_weight_without_lift():
     assert units.to_psi(run["gas_pressure"][-1]) == pytest.approx(1500.0, rel=3e-3)
 
 
+#: ``(config, orifice, bound)``: the bound on the residual over the energy put in is about ten times the
+#: integration's own (2.5e-9, 1.4e-7, 4.0e-4, 1.4e-5, 2.9e-4), so that leaving out a term of the balance fails
+#: where it matters: the end stops' work is 8.5e-5, 9.0e-5, 1.6e-2, 2.5e-3 and 1.2e-4 of it, the tire's damping
+#: 2.3e-2 in the last case.
 ENERGY_CASES = {
-    "passive": (NOMINAL, None),
-    "smallest orifice": (NOMINAL, NOMINAL.strut.orifice_area_min),
-    "largest orifice, bottoming": (NOMINAL, NOMINAL.strut.orifice_area_max),
-    "FAR 25 reserve with lift": (presets.FAR25_RESERVE_DROP, None),
+    "passive": (NOMINAL, None, 3e-8),
+    "smallest orifice": (NOMINAL, NOMINAL.strut.orifice_area_min, 2e-6),
+    "largest orifice, bottoming": (NOMINAL, NOMINAL.strut.orifice_area_max, 4e-3),
+    "FAR 25 reserve with lift": (presets.FAR25_RESERVE_DROP, None, 2e-4),
     "free fall, single friction, damped tire": (
         replace(
             NOMINAL,
@@ -147,13 +151,14 @@ ENERGY_CASES = {
             drop=DropParams(drop_height=units.from_in(6.0)),
         ),
         None,
+        3e-3,
     ),
 }
 
 
 @pytest.mark.parametrize("case", list(ENERGY_CASES))
 def test_energy_balance_at_every_step(case):
-    config, orifice = ENERGY_CASES[case]
+    config, orifice, bound = ENERGY_CASES[case]
     run = simulate.drop_test(config, orifice=orifice)
     drop = config.drop
     # Energy put in so far: initial kinetic energy, gas preload energy is zero at s≈0,
@@ -162,7 +167,8 @@ def test_energy_balance_at_every_step(case):
         run["sprung_position"] - run["sprung_position"][0]
     ) + drop.unsprung_mass * units.STANDARD_GRAVITY * (run["unsprung_position"] - run["unsprung_position"][0])
     energy_in = 0.5 * drop.total_mass * drop.sink_rate**2 + np.maximum(work, 0.0)
-    assert np.all(np.abs(run["energy_residual"]) <= 0.005 * energy_in)
+    assert np.all(np.abs(run["energy_residual"]) <= 0.005 * energy_in)  # MODEL.md's 0.5 %
+    assert np.all(np.abs(run["energy_residual"]) <= bound * energy_in)
     if orifice == NOMINAL.strut.orifice_area_max:
         assert run.metrics["bottomed"]
 

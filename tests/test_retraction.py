@@ -227,6 +227,26 @@ def test_energy_balance_of_the_actuated_retraction():
     assert trajectory.metrics["max_energy_residual"] < 1e-5 * trajectory.metrics["retraction_work"]
 
 
+@pytest.mark.parametrize("load", [{"load_stiffness": 2.0e4}, {"load_force": 1.0e3}])
+def test_energy_balance_of_a_prescribed_force_ignores_the_actuators_load(load):
+    """A prescribed piston force replaces the hydraulic force with its load spring and load force: neither
+    stores energy then (booked, they gave a residual of 99 % and 23 % of the work)."""
+    config = replace(CONFIG, actuator=replace(CONFIG.actuator, **load))
+    forced = retraction(config, mode="force")
+    assert forced.metrics["max_energy_residual"] < 1e-5 * forced.metrics["retraction_work"]
+
+
+def test_the_integrator_refuses_rows_of_another_model():
+    """The compiled loops do not check bounds: a 4-entry retraction state would be read and written past its end."""
+    params = rt.pack_retraction(CONFIG)[None, :]
+    with pytest.raises(ValueError, match="state rows of 6 and parameter rows of"):
+        integrate.advance(integrate.RETRACTION, np.zeros((1, 4)), params, np.zeros((1, 1)), 0.01, 1e-3)
+    with pytest.raises(ValueError, match="got 6 and 3"):
+        integrate.trajectory(integrate.RETRACTION, np.zeros((1, 6)), params[:, :3], np.zeros((1, 1)), 0.01, 1e-3, 2)
+    with pytest.raises(ValueError, match="model must be one of"):
+        integrate.advance(99, np.zeros((1, 6)), params, np.zeros((1, 1)), 0.01, 1e-3)
+
+
 def test_constant_velocity_retraction_reaches_the_uplock_in_the_nominal_time():
     reference = retraction(CONFIG, mode="constant_velocity")
     up = CONFIG.geometry.up_lock_angle
@@ -255,7 +275,8 @@ def test_reference_force_drives_the_leg_along_the_path():
     n = int(round(config.nominal_time / dt))
     path = rt.constant_velocity_retraction(config, np.arange(n + 1) * dt)
     midpoints = rt.constant_velocity_retraction(config, (np.arange(n) + 0.5) * dt)["actuator_force"]
-    state = np.array([[0.0, path["angle_rate"][0], 0.0, 0.0]])  # the path starts already moving
+    state = np.zeros((1, len(rt.RETRACTION_STATE)))
+    state[0, rt.OMEGA] = path["angle_rate"][0]  # the path starts already moving
     angles = [0.0]
     for k in range(n):
         integrate.advance(integrate.RETRACTION, state, params[None, :], np.array([[midpoints[k]]]), dt, 1e-3)
@@ -342,6 +363,8 @@ def test_initial_state_rests_on_the_downlock():
     [
         (lambda: RetractionGeometry(up_lock_angle=3.5), "RetractionGeometry.up_lock_angle"),
         (lambda: RetractionGeometry(up_lock_angle=0.0), "RetractionGeometry.up_lock_angle"),
+        # An up-lock a nanoradian from the down-lock: a stroke of 2.5e-10 m, below the 1 cm floor.
+        (lambda: RetractionGeometry(up_lock_angle=1e-9), r"RetractionGeometry.up_lock_angle.*2\.5\d*e-10 m"),
         (lambda: RetractionGeometry(strut_length=-1.0), "RetractionGeometry.strut_length"),
         (lambda: RetractionGeometry(wheel_mass=0.0), "RetractionGeometry.wheel_mass"),
         (lambda: RetractionGeometry(strut_inner_diameter=0.2), "RetractionGeometry.strut_inner_diameter"),

@@ -221,6 +221,33 @@ def test_energy_of_the_column_follows_the_stroke():
 # The latch ------------------------------------------------------------------------------------------------
 
 
+@pytest.mark.parametrize("theta", [0.0, 0.8, 1.6])
+def test_piston_weight_torque_by_hand(theta):
+    """The rod end ``B`` slides toward the cylinder's end ``A`` by ``dy = −ℓ'·dθ``: gravity does ``M_a·g_b·û·dy``
+    on the piston, ``û = (A − B)/ℓ``, ``g_b = g·n·(−sin γ, −cos γ)`` in body axes.  Retracting lifts the piston
+    (A is above the leg), so the torque resists the swing.  By hand with a central difference for ``ℓ'``."""
+    g, loads = IN_SERVICE.geometry, IN_SERVICE.loads
+    params = rt.pack_retraction(IN_SERVICE)
+
+    a, n = g.leg_attach_distance, g.leg_attach_offset
+
+    def rod_end(angle):
+        s, c = math.sin(angle), math.cos(angle)
+        return np.array([a * s + n * c, -a * c + n * s])
+
+    attach = np.array([g.airframe_attach_x, g.airframe_attach_z])
+    h = 1e-6
+    rate = (np.linalg.norm(rod_end(theta + h) - attach) - np.linalg.norm(rod_end(theta - h) - attach)) / (2 * h)
+    along = (attach - rod_end(theta)) / np.linalg.norm(attach - rod_end(theta))
+    pitch = loads.pitch_attitude
+    gravity = units.STANDARD_GRAVITY * loads.load_factor * np.array([-math.sin(pitch), -math.cos(pitch)])
+    expected = IN_SERVICE.actuator.mass * float(gravity @ along) * -rate
+    assert float(rt.weight_torque(np.array(theta), params)) == pytest.approx(expected, rel=1e-8)
+    assert expected < 0.0
+    # Off (v0), no torque.
+    assert float(rt.weight_torque(np.array(theta), rt.pack_retraction(V0))) == 0.0
+
+
 def test_lock_torque_limit_is_the_stowed_leg_at_the_limit_load_factor():
     first_moment = rt.leg_mass_properties(IN_SERVICE.geometry).first_moment
     limit = rt.lock_torque_limit(IN_SERVICE)

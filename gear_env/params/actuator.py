@@ -132,6 +132,12 @@ class ActuatorParams:
         _checks.finite("ActuatorParams.load_force", self.load_force)
         _checks.within("ActuatorParams.discharge_coefficient", self.discharge_coefficient, 1e-3, 1.0)
         _checks.one_of("ActuatorParams.model", self.model, ACTUATOR_MODELS)
+        # Above the supply the turbulent law would be linear at every pressure the relief valve allows.
+        if self.transition_pressure >= self.supply_pressure:
+            raise ValueError(
+                f"ActuatorParams.transition_pressure must be below supply_pressure ({self.supply_pressure!r} Pa), "
+                f"got {self.transition_pressure!r}"
+            )
         if self.relief_band >= self.supply_pressure:
             raise ValueError(
                 f"ActuatorParams.relief_band must be below supply_pressure ({self.supply_pressure!r} Pa), "

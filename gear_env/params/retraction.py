@@ -26,6 +26,10 @@ from gear_env.params.actuator import ActuatorParams, matching_port_area
 # Slowest admissible |dℓ/dθ| (m/rad) over the path: below it the actuator
 # would need a force 1000 times the leg torque per metre.
 MIN_LENGTH_RATE = 1.0e-3
+#: Shortest admissible actuator stroke from the down-lock to the up-lock (m).  A retraction actuator strokes
+#: tens of centimetres (0.42 m by default); at a few millimetres the stroke is of the order of the down-lock
+#: stop's deflection at rest, and the stroke observation's scale (the full stroke) degenerates.
+MIN_FULL_STROKE = 0.01
 
 #: The F-15's limit manoeuvre load factor (7.33 g, public): the up-lock's design limit torque is the stowed leg's
 #: weight moment at this load factor (:func:`gear_env.physics.retraction.lock_torque_limit`).
@@ -45,8 +49,9 @@ class RetractionGeometry:
     tire of 0.28 m radius (22 in tire).  The actuator runs from an airframe
     point 1.0 m ahead of and 0.35 m above the trunnion to the leg 0.30 m below
     it: 1.19 m long down-locked, 0.77 m up-locked (0.42 m of stroke), pulling
-    the leg forward; its lever arm falls from 0.25 to 0.10 m/rad over the
-    swing.  The up-lock at 95° stows the leg just past horizontal.
+    the leg forward; its lever arm ``|dℓ/dθ|`` is 0.25 m/rad down-locked,
+    0.30 m/rad at most (36°) and 0.10 m/rad up-locked.  The up-lock at 95°
+    stows the leg just past horizontal.
 
     In service (MODEL.md section 9, ``Retraction-v1``; every field below
     defaults to the v0 behaviour):
@@ -171,17 +176,28 @@ class RetractionGeometry:
             raise ValueError(f"RetractionGeometry.up_lock_angle must lie in (0, π), got {self.up_lock_angle!r}")
         theta = np.linspace(0.0, self.up_lock_angle, 2001)
         length, rate = _length_and_rate(self, theta)
+        attach = (
+            f"airframe_attach=({self.airframe_attach_x!r}, {self.airframe_attach_z!r}) m, "
+            f"leg_attach=({self.leg_attach_distance!r}, {self.leg_attach_offset!r}) m"
+        )
         if length.min() <= 1e-3:
             raise ValueError(
                 f"RetractionGeometry.airframe_attach_x/airframe_attach_z: the actuator's ends meet at "
-                f"θ = {theta[length.argmin()]!r} rad"
+                f"θ = {float(theta[length.argmin()])!r} rad ({attach})"
             )
         worst = rate.argmax()
         if rate[worst] > -MIN_LENGTH_RATE:
             raise ValueError(
                 f"RetractionGeometry.airframe_attach_x/airframe_attach_z/leg_attach_distance/leg_attach_offset: "
                 f"dℓ/dθ must stay below −{MIN_LENGTH_RATE} m/rad on [0, up_lock_angle] (retraction shortens the "
-                f"actuator, never singular), got {rate[worst]!r} m/rad at θ = {theta[worst]!r} rad"
+                f"actuator, never singular), got {float(rate[worst])!r} m/rad at θ = {float(theta[worst])!r} rad "
+                f"({attach})"
+            )
+        stroke = float(length[0] - length[-1])
+        if stroke < MIN_FULL_STROKE:
+            raise ValueError(
+                f"RetractionGeometry.up_lock_angle: the actuator's stroke to the up-lock must be at least "
+                f"{MIN_FULL_STROKE} m, got {stroke!r} m at up_lock_angle {self.up_lock_angle!r} rad"
             )
 
     @property

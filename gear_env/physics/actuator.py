@@ -144,7 +144,8 @@ def valve_flow(x, load_pressure, params):
 
 @inline_kernel
 def valve_flow_slope(x, load_pressure, params):
-    """``|∂q/∂P_L|`` of the valve law (m³/(s·Pa)), for the stiffness estimate."""
+    """A bound of ``|∂q/∂P_L|`` of the valve law (m³/(s·Pa)), for the stiffness estimate: ``c_p`` in the linear
+    law, and in the turbulent law its secant slope ``|q|/ΔP``, twice the tangent's ``|q|/(2·ΔP)``."""
     turbulent = params[..., MODEL_TURBULENT]
     drop = np.maximum(params[..., SUPPLY_PRESSURE] - np.sign(x) * load_pressure, params[..., TRANSITION_PRESSURE])
     orifice = (

@@ -42,6 +42,16 @@ STABLE_RATE_STEP = 1.0
 #: models take 2 to 22.
 MAX_SUBSTEPS = 100_000
 
+#: Each model's ``(state, parameter)`` row widths: the compiled loops index rows without bounds checks, so a
+#: narrower row is refused before it reaches them (:func:`check_rows`).
+ROW_WIDTHS = {
+    DROP_TEST: (len(drop.DROP_STATE), len(drop.DROP_LAYOUT)),
+    LUMPED_MASS: (len(drop.LUMPED_STATE), len(drop.LUMPED_LAYOUT)),
+    ACTUATOR: (len(actuator.ACTUATOR_STATE), len(actuator.ACTUATOR_LAYOUT)),
+    RETRACTION: (len(retraction.RETRACTION_STATE), len(retraction.RETRACTION_LAYOUT)),
+    GAS_STROKE: (len(strut.GAS_STROKE_STATE), len(strut.STRUT_LAYOUT)),
+}
+
 #: Batches at least this large are integrated on all cores.
 THREADED_MIN_BATCH = 256
 #: Work units a threaded step splits a batch into.
@@ -194,9 +204,22 @@ advance_serial = kernel(_advance)
 advance_threaded = threaded_kernel(_advance)
 
 
+def check_rows(model, state, params):
+    """Refuse, with a ``ValueError``, a model id the integrator does not know or rows of the wrong width."""
+    if model not in ROW_WIDTHS:
+        raise ValueError(f"model must be one of the integrator's ids {sorted(ROW_WIDTHS)}, got {model!r}")
+    widths = ROW_WIDTHS[model]
+    if state.shape[-1] != widths[0] or params.shape[-1] != widths[1]:
+        raise ValueError(
+            f"model {model} integrates state rows of {widths[0]} and parameter rows of {widths[1]}, "
+            f"got {state.shape[-1]} and {params.shape[-1]}"
+        )
+
+
 def advance(model, state, params, command, dt, max_substep, active=None):
     """Advance a batch (the ``active`` members, all by default) by one time step in place (see
     :func:`_advance`); threads for large batches."""
+    check_rows(model, state, params)
     compiled = advance_threaded if state.shape[0] >= THREADED_MIN_BATCH else advance_serial
     if active is None:
         active = np.ones(state.shape[0], dtype=np.bool_)
@@ -205,6 +228,7 @@ def advance(model, state, params, command, dt, max_substep, active=None):
 
 def trajectory(model, state, params, command, dt, max_substep, n_steps):
     """Integrate ``n_steps`` steps with a constant command; returns ``(n_steps + 1, N, n_state)``."""
+    check_rows(model, state, params)
     if state.shape[0] < THREADED_MIN_BATCH:
         return _trajectory_serial(model, state, params, command, dt, max_substep, n_steps)
     out = np.empty((n_steps + 1,) + state.shape)

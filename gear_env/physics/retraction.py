@@ -756,7 +756,7 @@ def retraction_energy(state, params) -> np.ndarray:
     """Stored energy plus absorbed energy (J) of retraction states (any leading axes).
 
     Kinetic ``½·(I + M_a·ℓ'²)·θ̇²``, gravity, oil column ``V/(2·K_B)·P_L²`` (``V`` of
-    :func:`effective_volume`), load spring and load force ``½·K·y² + F_load·y``,
+    :func:`effective_volume`), load spring and load force ``½·K·y² + F_load·y`` (not with a prescribed force),
     stop springs (latched: the down-lock's and the hook's ``½·k_lock·(θ − θ_up)²``),
     the piston's weight when it weighs, and the absorbed energy state: constant
     for exact integration.  The hook closes at ``θ ≥ θ_up`` where the stop's
@@ -773,7 +773,9 @@ def retraction_energy(state, params) -> np.ndarray:
     stroke = params[..., REST_LENGTH] - length
     volume = effective_volume(stroke, params)
     oil = 0.5 * volume / params[..., ac.BULK_MODULUS] * state[..., PRESSURE] ** 2
-    spring = 0.5 * params[..., ac.LOAD_STIFFNESS] * stroke**2 + params[..., ac.LOAD_FORCE] * stroke
+    # A prescribed piston force replaces the hydraulic one with its load spring and load force (actuator_force_of).
+    hydraulic = 1.0 - params[..., FORCE_INPUT]
+    spring = hydraulic * (0.5 * params[..., ac.LOAD_STIFFNESS] * stroke**2 + params[..., ac.LOAD_FORCE] * stroke)
     k = params[..., STOP_STIFFNESS]
     up = params[..., UP_LOCK_ANGLE]
     unlatched = 0.5 * k * (np.minimum(theta, 0.0) ** 2 + np.maximum(theta - up, 0.0) ** 2)
