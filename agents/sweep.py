@@ -30,9 +30,10 @@ trial, except ``--seed`` and ``--out``, and:
   training.  The sweep is the one ``DIR/sweep_plan.json`` describes; the other options are not read again.
 * ``--address ADDR`` (or ``RAY_ADDRESS``): the Ray cluster to run on; without it, a local Ray on this machine's
   cores, shut down at the end.
-* ``--cpus-per-trial C`` (default 1: each trial reserves C CPUs through ``tune.with_resources``; torch runs on
-  ``--torch-threads``, default 1), ``--max-failures N`` (default 3: a trial whose worker died, or that raised, is
-  retried from the beginning up to N times, Tune's ``FailureConfig(max_failures=N)``).
+* ``--cpus-per-trial C`` (default 1: each trial reserves C CPUs through ``tune.with_resources``, at most the
+  cluster's largest node's, as a trial runs on one node; torch runs on ``--torch-threads``, default 1),
+  ``--max-failures N`` (default 3: a trial whose worker died, or that raised, is retried from the beginning up to
+  N times, Tune's ``FailureConfig(max_failures=N)``).
 
 Exit status: 0 when every trial finished, 1 when some failed for good, 130 when interrupted (resume with
 ``--resume``).  ``import agents`` and ``import agents.sweep`` do not import ray (it is imported when a sweep
@@ -67,6 +68,7 @@ from agents.train import (
     residual_entry,
 )
 from agents.train import parser as train_parser
+from baselines._ray import check_cpus, limit_numba_threads, session
 
 #: Tune's experiment directory under the sweep's directory.
 EXPERIMENT = "tune"
@@ -352,21 +354,6 @@ def _locate_conf(conf_file):
     raise FileNotFoundError(f"{conf_file} is not on this node ({socket.gethostname()}): workers need it at this path")
 
 
-def _limit_numba_threads() -> int:
-    """The threaded physics kernels (large validation batches) on the trial's CPUs, not on all the node's cores.
-
-    Ray sets ``OMP_NUM_THREADS`` to a worker's CPUs; numba's thread count is its own (``numba.set_num_threads``,
-    per calling thread: the trial's training runs in this one).
-    """
-    import numba
-    import ray
-
-    cpus = ray.get_runtime_context().get_assigned_resources().get("CPU", 1)
-    threads = max(1, min(int(cpus), numba.config.NUMBA_NUM_THREADS))
-    numba.set_num_threads(threads)
-    return threads
-
-
 def run_trial(spec: dict, trials: dict) -> None:
     """One Ray Tune trial (a function trainable): ``agents.train.train`` of one :func:`plan` entry.
 
@@ -394,7 +381,7 @@ def run_trial(spec: dict, trials: dict) -> None:
         "node": socket.gethostname(),
         "attempts": int(previous.get("attempts", 0)) + 1,
         "started": time.time(),
-        "numba_threads": _limit_numba_threads(),
+        "numba_threads": limit_numba_threads(),  # the trial's CPUs (its training runs in this thread)
     }
     marker.write_text(json.dumps(info, indent=2) + "\n")
     config = _config(trial["config"])
@@ -467,7 +454,6 @@ def sweep(
     uses the Ray already initialized in this process.  Writes ``out/sweep.json`` and ``out/sweep.md``
     (:func:`write_table`) and returns the ``sweep.json`` content; ``"complete"`` says whether every trial finished.
     """
-    import ray
     from ray import tune
 
     out = Path(out).resolve()
@@ -494,19 +480,10 @@ def sweep(
     trainable = tune.with_resources(
         tune.with_parameters(run_trial, trials=by_key), _resources(stored["cpus_per_trial"])
     )
-    address = address or os.environ.get("RAY_ADDRESS") or None
-    started = not ray.is_initialized()
-    if started:  # a new local Ray (address "local": not another one running on this machine) or the cluster's
-        ray.init(address=address or "local", include_dashboard=False if address is None else None)
-    t0, wall_start = time.perf_counter(), time.time()
-    try:
-        # Before the plan is written: Tune would keep a trial that asks for more CPUs than there are pending.
-        available = ray.cluster_resources().get("CPU", 0.0)
-        if stored["cpus_per_trial"] > available:
-            raise ValueError(
-                f"cpus_per_trial {stored['cpus_per_trial']:g} is more than the cluster's {available:g} CPUs: "
-                "no trial could start"
-            )
+    with session(address) as (ray, _):
+        t0, wall_start = time.perf_counter(), time.time()
+        # Before the plan is written: Tune would keep a trial that no node can hold pending for ever.
+        check_cpus(ray, "cpus_per_trial", stored["cpus_per_trial"], "trial")
         if not resume:
             out.mkdir(parents=True, exist_ok=True)
             plan_path.write_text(json.dumps(stored, indent=2) + "\n")
@@ -535,9 +512,6 @@ def sweep(
             for r in grid
             if r.config
         ]
-    finally:
-        if started:
-            ray.shutdown()
     stored["invocations"].append({"started": wall_start, "wall_time_s": time.perf_counter() - t0, "resume": resume})
     plan_path.write_text(json.dumps(stored, indent=2) + "\n")
     table = collect(stored, results)

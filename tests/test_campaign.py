@@ -209,6 +209,20 @@ def test_a_knob_the_environment_lacks_is_rejected():
         )
 
 
+@pytest.mark.parametrize(
+    ("env", "distribution", "keyword"),
+    [
+        ("gear_env/DropTest-v0", FLEET_V0, "friction_coefficient_range"),
+        ("gear_env/DropTest-v0", FLEET_V0, "extended_pressure_scale_range"),
+        (V1, FLEET_V1, "friction_coefficient_range"),
+    ],
+)
+def test_a_range_for_a_knob_the_distribution_does_not_draw_is_rejected(env, distribution, keyword):
+    # It was accepted, then refused by PinnedConditions (a randomized knob left unpinned) in every task.
+    with pytest.raises(ValueError, match=f"env_kwargs must not set \\['{keyword}'\\]"):
+        CampaignJob.build(env, "force_tracking", distribution, 0, 16, env_kwargs={keyword: (0.9, 1.0)})
+
+
 # The statistics -------------------------------------------------------------------------------
 
 
@@ -301,7 +315,8 @@ def local_ray():
     if ray.is_initialized():  # another module's Ray, left running: use it, leave it
         yield ray
         return
-    ray.init(num_cpus=2, include_dashboard=False, logging_level="warning")
+    # address="local": a new Ray, not the cluster that /tmp/ray/ray_current_cluster names (a bare init joins it)
+    ray.init(address="local", num_cpus=2, include_dashboard=False, logging_level="warning")
     yield ray
     ray.shutdown()
 
@@ -327,18 +342,61 @@ def _same(a: dict, b: dict):
         assert a[key].dtype == b[key].dtype and a[key].tobytes() == b[key].tobytes(), key
 
 
+def _knob_units(env: str) -> dict:
+    """The SI unit of each knob whose draw is not in SI (the others': 1)."""
+    from gear_env import presets
+
+    if env == V1:
+        config = presets.F15_IN_SERVICE_DROP
+        return {"sprung_mass": config.drop.sprung_mass, "oil_deficit": config.strut.extended_volume}
+    return {"sprung_mass": presets.F15_DROP_TEST.drop.sprung_mass}
+
+
+def _each_landing_once(per: dict, env: str, distribution, block: int, landings: int, seed: int = 0):
+    """Every landing once, in order (the indices come from the blocks' tasks, not from the driver), and every
+    block's rows holding that block's draws: a block lost, repeated or out of place fails both."""
+    assert per["landing"].dtype == np.int64 and per["landing"].tolist() == list(range(landings))
+    units = _knob_units(env)
+    for b in range(math.ceil(landings / block)):
+        rows = slice(b * block, min((b + 1) * block, landings))
+        for knob, values in distribution.draw(seed, b, block).items():
+            expected = (values * units.get(knob, 1.0))[: rows.stop - rows.start]
+            assert np.array_equal(per[knob][rows], expected), f"block {b}, {knob}"
+
+
 def test_sharding_does_not_change_a_bit(campaigns):
     reference = campaigns(16)["per_landing"]
-    assert reference["landing"].tolist() == list(range(LANDINGS))
+    _each_landing_once(reference, "gear_env/DropTest-v0", FLEET_V0, BLOCK, LANDINGS)
     assert np.isfinite(reference["peak_ground_force_W"]).all() and (reference["peak_ground_force_W"] > 0).all()
     for shards in (1, 4):
         _same(campaigns(shards)["per_landing"], reference)
+
+
+def _moved(per: dict, block: int, source: int, target: int) -> dict:
+    """``per`` with block ``source``'s rows also in block ``target``'s place (a block lost, another repeated)."""
+    out = {key: values.copy() for key, values in per.items()}
+    for values in out.values():
+        values[target * block : (target + 1) * block] = values[source * block : (source + 1) * block]
+    return out
+
+
+@pytest.mark.parametrize(("source", "target"), [(2, 3), (3, 2), (15, 0)])
+def test_the_landing_check_fails_on_a_lost_or_repeated_block(campaigns, source, target):
+    # What _each_landing_once guards against: were the driver to keep a block twice in place of another.
+    per = campaigns(16)["per_landing"]
+    with pytest.raises(AssertionError):
+        _each_landing_once(_moved(per, BLOCK, source, target), "gear_env/DropTest-v0", FLEET_V0, BLOCK, LANDINGS)
+    moved = _moved(per, BLOCK, source, target)
+    moved["landing"] = per["landing"]  # even with the indices right, the conditions show it
+    with pytest.raises(AssertionError, match=f"block {target}"):
+        _each_landing_once(moved, "gear_env/DropTest-v0", FLEET_V0, BLOCK, LANDINGS)
 
 
 def test_a_landing_does_not_depend_on_the_campaign_size(campaigns, local_ray):
     from baselines.campaign import run
 
     fewer = run(landings=600, block_size=BLOCK, env_kwargs=SHORT, progress=False)["per_landing"]
+    _each_landing_once(fewer, "gear_env/DropTest-v0", FLEET_V0, BLOCK, 600)
     reference = campaigns(16)["per_landing"]
     _same(fewer, {key: values[:600] for key, values in reference.items()})
 
@@ -362,7 +420,7 @@ def test_a_failed_task_is_retried_and_counted_once(campaigns, local_ray, tmp_pat
     hook = FailOnce(str(tmp_path), raise_blocks=(3,), exit_blocks=(9,))
     failed = run(landings=LANDINGS, block_size=BLOCK, shards=16, env_kwargs=SHORT, progress=False, fail_once=hook)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["block-3", "block-9"]  # both first attempts failed
-    assert failed["per_landing"]["landing"].tolist() == list(range(LANDINGS))  # each landing once
+    _each_landing_once(failed["per_landing"], "gear_env/DropTest-v0", FLEET_V0, BLOCK, LANDINGS)
     _same(failed["per_landing"], campaigns(16)["per_landing"])
 
 
@@ -385,7 +443,7 @@ def campaigns_v1(local_ray):
 
 def test_v1_sharding_does_not_change_a_bit(campaigns_v1):
     reference = campaigns_v1(16)["per_landing"]
-    assert reference["landing"].tolist() == list(range(V1_LANDINGS))
+    _each_landing_once(reference, V1, FLEET_V1, V1_BLOCK, V1_LANDINGS)
     for key in ("peak_ground_force_W", "peak_drag_force_W"):
         assert np.isfinite(reference[key]).all() and (reference[key] > 0).all(), key
     for shards in (1, 4):
@@ -406,7 +464,7 @@ def test_a_v1_failed_task_is_retried_and_counted_once(campaigns_v1, local_ray, t
         fail_once=hook,
     )
     assert sorted(p.name for p in tmp_path.iterdir()) == ["block-13", "block-2"]
-    assert failed["per_landing"]["landing"].tolist() == list(range(V1_LANDINGS))
+    _each_landing_once(failed["per_landing"], V1, FLEET_V1, V1_BLOCK, V1_LANDINGS)
     _same(failed["per_landing"], campaigns_v1(16)["per_landing"])
 
 
@@ -505,7 +563,7 @@ def no_ray(monkeypatch):
     def refuse(address):
         raise AssertionError("Ray was started")
 
-    monkeypatch.setattr(runner, "_start_ray", refuse)
+    monkeypatch.setattr(runner._ray, "session", refuse)
 
 
 @pytest.mark.parametrize(
@@ -520,6 +578,7 @@ def no_ray(monkeypatch):
         ({"controller": None}, "controller"),
         ({"env_kwargs": "abc"}, "env_kwargs"),
         ({"env_kwargs": {"bogus": 1}}, "env_kwargs.*bogus"),
+        ({"env_kwargs": {"friction_coefficient_range": (0.05, 0.1)}}, "env_kwargs.*friction_coefficient_range"),
         ({"env": "gear_env/Actuator-v0"}, "no fleet distribution"),
     ],
 )
@@ -551,6 +610,79 @@ def test_more_cpus_per_task_than_the_cluster_has_is_refused(local_ray):
 
     with pytest.raises(ValueError, match="cpus_per_task 4096 is more than the cluster's"):
         run(landings=10, block_size=10, cpus_per_task=4096, progress=False)
+
+
+def _nodes(*resources):
+    """What ``ray.nodes()`` reports for alive nodes of these resources, and a dead node larger than all."""
+    dead = {"Alive": False, "Resources": {"CPU": 64.0, "memory": 1e12}}
+    return lambda: [{"Alive": True, "Resources": dict(r)} for r in resources] + [dead]
+
+
+@pytest.mark.parametrize(
+    ("nodes", "cpus_per_task", "message"),
+    [
+        # Two 1-CPU nodes: 2 CPUs in all, but a 2-CPU task fits on neither (Ray kept it pending for ever).
+        (
+            [{"CPU": 1.0, "memory": 8e9}, {"CPU": 1.0, "memory": 8e9}],
+            2,
+            r"cpus_per_task 2 is more than the cluster's largest node has \(1 CPUs\)",
+        ),
+        # The node with the memory has too few CPUs, the node with the CPUs too little memory.
+        (
+            [{"CPU": 2.0, "memory": 1e6}, {"CPU": 1.0, "memory": 8e9}],
+            2,
+            "more than the 0.001 GB of Ray memory of the cluster's largest node with 2 CPUs",
+        ),
+    ],
+)
+def test_a_task_that_fits_on_no_single_node_is_refused(local_ray, monkeypatch, nodes, cpus_per_task, message):
+    from baselines.campaign.runner import ClusterTooSmall, execute, plan
+
+    campaign = plan(landings=BLOCK, block_size=BLOCK, cpus_per_task=cpus_per_task, env_kwargs=SHORT)
+    monkeypatch.setattr(local_ray, "nodes", _nodes(*nodes))
+    with pytest.raises(ClusterTooSmall, match=message):
+        execute(campaign, progress=False)
+
+
+def test_each_task_asks_ray_for_its_blocks_memory_and_the_address_is_the_clusters(local_ray, monkeypatch):
+    # Without memory=, a node ran one block per CPU whatever its memory; "local" hid which cluster ran it.
+    from baselines.campaign.runner import execute, plan
+
+    asked = []
+    remote = local_ray.remote
+
+    def recording(*args, **options):
+        asked.append(options)
+        return remote(*args, **options)
+
+    monkeypatch.setattr(local_ray, "remote", recording)
+    campaign = plan(landings=BLOCK, block_size=BLOCK, env_kwargs=SHORT)
+    result = execute(campaign, progress=False)
+    assert campaign.block_memory == pytest.approx(60e3 * BLOCK, rel=0.01)  # about 60 kB a landing
+    assert [options.get("memory") for options in asked] == [campaign.block_memory]
+    assert result["info"]["ray"]["address"] == local_ray.get_runtime_context().gcs_address
+
+
+def test_a_task_that_fails_for_good_cancels_the_others(local_ray, tmp_path):
+    # On a Ray the caller started (it is left running), the other shards ran on after the run had failed.
+    from baselines.campaign import run
+
+    blocks = 32
+    hook = FailOnce(str(tmp_path), raise_blocks=(0, blocks - 1))  # shard 0 fails at once, shard 1 at its end
+    with pytest.raises(Exception, match="injected failure of block 0"):
+        run(
+            landings=blocks * BLOCK,
+            block_size=BLOCK,
+            shards=2,
+            env_kwargs=SHORT,
+            progress=False,
+            fail_once=hook,
+            max_retries=0,
+        )
+    # Once a task asking for every CPU has run, shard 1 is over: cancelled, or finished at its failing block.
+    everything = local_ray.remote(num_cpus=local_ray.cluster_resources()["CPU"])(lambda: None)
+    local_ray.get(everything.remote(), timeout=300)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["block-0"], "shard 1 ran on to its last block"
 
 
 def test_a_block_larger_than_the_largest_node_is_refused(local_ray):

@@ -128,6 +128,19 @@ def test_a_sweep_asking_more_cpus_than_the_cluster_has_is_refused_before_its_pla
     assert not (tmp_path / "sweep" / agent_sweep.PLAN).exists()
 
 
+def test_a_trial_wider_than_every_node_is_refused_on_a_multi_node_cluster(local_ray, tmp_path, monkeypatch):
+    # Two alive 1-CPU nodes (and a dead larger one): 2 CPUs in all, but a trial runs on one node, so Tune kept a
+    # 2-CPU trial pending for ever (the cluster's total was checked).
+    import ray
+
+    nodes = [{"Alive": True, "Resources": {"CPU": 1.0}}] * 2 + [{"Alive": False, "Resources": {"CPU": 8.0}}]
+    monkeypatch.setattr(ray, "nodes", lambda: nodes)
+    trials = _plan(["--env", DROP, "--algo", "sac", "--seeds", "0", "--timesteps", "600"], tmp_path / "sweep")
+    with pytest.raises(ValueError, match=r"cpus_per_trial 2 is more than the cluster's largest node has \(1 CPUs\)"):
+        agent_sweep.sweep(trials, tmp_path / "sweep", cpus_per_trial=2)
+    assert not (tmp_path / "sweep" / agent_sweep.PLAN).exists()
+
+
 def _entry(score, peak):
     suites = {"nominal": {"mean_peak_ground_force_W": peak, "bottoming_rate": 0.0, "mean_return": score}}
     return {"timesteps": 600, "wall_s": 1.0, "score": score, "suites": suites, "targets_met": 1}

@@ -23,14 +23,16 @@ Landing ``j`` also has its own reset seed, ``seed·2³² + j``, from which its e
 conditions do not pin (``DropTest-v1``'s sensor noise key and biases): the same landing gets the same
 sensors in any block size, shard or campaign.
 
-Ray: each shard is a task (``num_cpus=cpus_per_task``, ``max_retries``, ``retry_exceptions=True``), so a
-task that raises or whose worker dies is run again, and its blocks are kept once, by block index.
-Without ``address`` (and no ``RAY_ADDRESS``) :func:`run` starts a local Ray on this machine's cores and
-shuts it down at the end; with one it connects to that cluster; if Ray is already initialized in the
-process it uses that and leaves it running.  Ray is imported only inside :func:`execute`; :func:`plan` checks the
-arguments before it (a bad one fails before any landing is simulated).
+Ray: each shard is a task (``num_cpus=cpus_per_task``, ``memory=`` a block's recorded trajectories,
+``max_retries``, ``retry_exceptions=True``), so a task that raises or whose worker dies is run again, and its
+blocks are kept once, by block index; a task that fails for good cancels the others.  Without ``address``
+(and no ``RAY_ADDRESS``) :func:`run` starts a local Ray on this machine's cores and shuts it down at the end;
+with one it connects to that cluster; if Ray is already initialized in the process it uses that and leaves
+it running (:func:`baselines._ray.session`).  Ray is imported only inside :func:`execute`; :func:`plan` checks
+the arguments before it (a bad one fails before any landing is simulated).
 """
 
+import contextlib
 import math
 import os
 import time
@@ -42,6 +44,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.utils import seeding
 
+from baselines import _ray
+from baselines._ray import ClusterTooSmall
 from baselines.campaign.distribution import FleetDistribution, distribution_for
 from baselines.controller import make_controller, rollout
 from gear_env import registry
@@ -163,8 +167,9 @@ class CampaignJob:
 
     @classmethod
     def build(cls, env, controller, distribution, seed, block_size, cpus_per_task=1.0, fail_once=None, env_kwargs=None):
-        """A validated job: the distribution's knobs must be knobs of ``env`` with a range keyword, which
-        ``env_kwargs`` must not set."""
+        """A validated job: the distribution's knobs must be knobs of ``env`` with a range keyword; ``env_kwargs``
+        must not set any range keyword (the distribution draws its knobs; every other knob keeps its value, as
+        the pins must cover every randomized knob) nor ``num_envs``, ``record_metrics``."""
         if not isinstance(distribution, FleetDistribution):
             raise ValueError(f"distribution must be a FleetDistribution, got {distribution!r}")
         env_spec = registry.spec(env)
@@ -179,6 +184,13 @@ class CampaignJob:
         clash = sorted(set(env_kwargs) & set(ranges) | set(env_kwargs) & {"num_envs", "record_metrics"})
         if clash:
             raise ValueError(f"env_kwargs must not set {clash}: the campaign sets them")
+        # Such a knob would be randomized but not pinned: PinnedConditions would refuse it in every task.
+        undrawn = sorted(set(env_kwargs) & set(keywords.values()))
+        if undrawn:
+            raise ValueError(
+                f"env_kwargs must not set {undrawn}: range keyword(s) of knobs the distribution does not draw "
+                "(add a Condition for the knob to the distribution instead)"
+            )
         return cls(
             env_spec.id, controller, distribution, seed, block_size, cpus_per_task, fail_once, ranges, env_kwargs
         )
@@ -216,7 +228,8 @@ class CampaignJob:
 
 
 def simulate_block(job: CampaignJob, block: int) -> dict:
-    """Block ``block``'s landings: ``{knob: SI values, metric: values}``, ``(block_size,)`` arrays in landing order."""
+    """Block ``block``'s landings: ``{"landing": indices, knob: SI values, metric: values}``, ``(block_size,)``
+    arrays in landing order (the indices are the block's own, so that the assembled run shows each landing once)."""
     if job.fail_once is not None:
         job.fail_once.check(block)
     n = job.block_size
@@ -239,7 +252,7 @@ def simulate_block(job: CampaignJob, block: int) -> dict:
         metrics, _ = rollout(PinnedConditions(env, pins, seeds), controller, seed=seeds)
     finally:
         env.close()
-    columns = dict(si)
+    columns = {"landing": np.arange(first, first + n, dtype=np.int64), **si}
     for key in METRICS + tuple(k for k in IN_SERVICE_METRICS if k in metrics[0]):
         dtype = np.bool_ if key in _FLAGS else np.float64
         columns[key] = np.array([m[key] for m in metrics], dtype=dtype)
@@ -248,28 +261,8 @@ def simulate_block(job: CampaignJob, block: int) -> dict:
 
 def simulate_shard(job: CampaignJob, blocks: tuple) -> dict:
     """``{block: simulate_block(job, block)}`` for a shard's blocks, numba's threads limited to the task's CPUs."""
-    import numba
-
-    numba.set_num_threads(max(1, min(int(job.cpus_per_task), numba.config.NUMBA_NUM_THREADS)))
+    _ray.limit_numba_threads(job.cpus_per_task)
     return {int(block): simulate_block(job, int(block)) for block in blocks}
-
-
-def _start_ray(address):
-    """``(ray, started)``: Ray initialized (local, or connected to ``address``/``RAY_ADDRESS``)."""
-    import ray
-
-    if ray.is_initialized():
-        return ray, False
-    if address is None and not os.environ.get("RAY_ADDRESS"):
-        # "local": a new Ray here, not one a `ray start` left on this machine (which a bare init() joins).
-        ray.init(address="local", include_dashboard=False, configure_logging=True, logging_level="warning")
-    else:
-        ray.init(address=address)
-    return ray, True
-
-
-class ClusterTooSmall(ValueError):
-    """The cluster cannot run a plan's tasks: raised by :func:`execute` before any task starts."""
 
 
 @dataclass(frozen=True)
@@ -281,7 +274,7 @@ class CampaignPlan:
     blocks: int
     groups: tuple
     max_retries: int
-    #: Bytes of one block's recorded trajectories, what a task holds at once (checked in :func:`execute`).
+    #: Bytes of one block's recorded trajectories, what a task holds at once: the memory it asks Ray for.
     block_memory: int
 
 
@@ -356,9 +349,11 @@ def run(
         seed: the campaign's seed (non-negative).
         address: a Ray cluster to connect to (default: ``RAY_ADDRESS``, else a local Ray).
         block_size: landings per block (the unit of simulation; changing it changes the figures). A task
-            holds one block's recorded trajectories (about 60 kB a landing for ``DropTest-v0``), which must
-            fit in a node's memory.
-        cpus_per_task: the CPUs each task asks Ray for (and numba's threads in it); at most the cluster's.
+            holds one block's recorded trajectories (about 60 kB a landing for ``DropTest-v0``) and asks Ray for
+            that much memory, which must fit in a node's Ray memory; a node runs as many tasks at once as its
+            CPUs and its Ray memory allow.
+        cpus_per_task: the CPUs each task asks Ray for (and numba's threads in it); at most the largest node's
+            (a task runs on one node).
         max_retries: Ray's retries of a failed task.
         progress: a progress bar over blocks.
         distribution: the touchdown conditions (default: :func:`distribution_for` ``(env)``).
@@ -366,8 +361,9 @@ def run(
             controller is designed on; the tests shorten episodes with ``max_episode_steps``).
         fail_once: a :class:`FailOnce` test hook.
 
-    ``per_landing`` is ``{"landing": indices, knob: SI values..., metric: values...}`` in landing order;
-    ``info`` has the blocks, shards, wall time and Ray's address and CPUs.
+    ``per_landing`` is ``{"landing": indices, knob: SI values..., metric: values...}`` in landing order, each
+    block's columns as its task returned them; ``info`` has the blocks, shards, wall time and Ray's address
+    (``"local"`` for a local Ray started by the run, else the GCS address of the cluster it ran on) and CPUs.
     """
     campaign = plan(
         controller,
@@ -390,9 +386,9 @@ def execute(campaign: CampaignPlan, address: str | None = None, progress: bool =
 
     Raises:
         ValueError: ``address`` is not a string (or ``None``).
-        ClusterTooSmall: the plan's ``cpus_per_task`` is more than the cluster's CPUs (no task could ever
-            start), or a block's recorded trajectories more than the largest node's memory (the task would be
-            killed when it touched them, and retried).
+        ClusterTooSmall: the plan's ``cpus_per_task`` is more than the largest alive node's CPUs, or a block's
+            recorded trajectories (the memory a task asks for) more than the Ray memory of every node with
+            those CPUs: no task could ever start (Ray places a task on one node).
     """
     from tqdm.auto import tqdm
 
@@ -400,50 +396,49 @@ def execute(campaign: CampaignPlan, address: str | None = None, progress: bool =
         raise ValueError(f"address must be None or a Ray address such as 'ray://host:10001', got {address!r}")
     job, blocks = campaign.job, campaign.blocks
     start = time.perf_counter()
-    ray, started = _start_ray(address)
     results = {}
-    try:
-        available = ray.cluster_resources().get("CPU", 0.0)
-        if job.cpus_per_task > available:
-            raise ClusterTooSmall(
-                f"cpus_per_task {job.cpus_per_task:g} is more than the cluster's {available:g} CPUs: "
-                "no task could start"
-            )
-        # Where no node reports its memory (not a resource Ray guarantees), there is nothing to check against.
-        memories = [
-            node["Resources"]["memory"] for node in ray.nodes() if node["Alive"] and "memory" in node["Resources"]
-        ]
-        largest = max(memories, default=math.inf)
+    with _ray.session(address) as (ray, where):
+        wide = _ray.check_cpus(ray, "cpus_per_task", job.cpus_per_task, "task")
+        largest = max((node.get("memory", 0.0) for node in wide), default=0.0)
         if campaign.block_memory > largest:
             raise ClusterTooSmall(
                 f"a block of {job.block_size} landings records {campaign.block_memory / 1e9:.3g} GB of trajectories, "
-                f"more than the {largest / 1e9:.3g} GB of Ray memory of the cluster's largest node: lower block_size"
+                f"more than the {largest / 1e9:.3g} GB of Ray memory of the cluster's largest node with "
+                f"{job.cpus_per_task:g} CPUs: lower block_size"
             )
-        task = ray.remote(num_cpus=job.cpus_per_task, max_retries=campaign.max_retries, retry_exceptions=True)(
-            simulate_shard
-        )
+        # memory=: a node runs as many tasks at once as its Ray memory holds blocks, not one per CPU regardless.
+        task = ray.remote(
+            num_cpus=job.cpus_per_task,
+            memory=campaign.block_memory,
+            max_retries=campaign.max_retries,
+            retry_exceptions=True,
+        )(simulate_shard)
         shared = ray.put(job)
-        pending = [task.remote(shared, group) for group in campaign.groups]
-        with tqdm(total=blocks, desc="campaign", unit="block", disable=not progress) as bar:
-            while pending:
-                done, pending = ray.wait(pending, num_returns=1)
-                for block, columns in ray.get(done[0]).items():
-                    if block in results:
-                        raise RuntimeError(f"block {block} returned twice")
-                    results[block] = columns
-                    bar.update(1)
-        where = address or os.environ.get("RAY_ADDRESS") or "local"
+        pending = []
+        try:
+            for group in campaign.groups:  # one by one: an interrupt while submitting cancels those submitted
+                pending.append(task.remote(shared, group))
+            with tqdm(total=blocks, desc="campaign", unit="block", disable=not progress) as bar:
+                while pending:
+                    done, pending = ray.wait(pending, num_returns=1)
+                    for block, columns in ray.get(done[0]).items():
+                        if block in results:
+                            raise RuntimeError(f"block {block} returned twice")
+                        results[block] = columns
+                        bar.update(1)
+        except BaseException:
+            # A Ray the caller started outlives this call: its other tasks would run on for nothing.
+            for ref in pending:
+                with contextlib.suppress(Exception):  # a failed cancel must not hide the error being raised
+                    ray.cancel(ref, force=True)
+            raise
         cluster = {"address": where, "cpus": ray.cluster_resources().get("CPU")}
-    finally:
-        if started:
-            ray.shutdown()
     wall = time.perf_counter() - start
     if sorted(results) != list(range(blocks)):
         raise RuntimeError(f"blocks missing from the results: {sorted(set(range(blocks)) - set(results))}")
-    keys = list(results[0])
-    per_landing = {"landing": np.arange(campaign.landings, dtype=np.int64)}
-    for key in keys:
-        per_landing[key] = np.concatenate([results[b][key] for b in range(blocks)])[: campaign.landings]
+    per_landing = {
+        key: np.concatenate([results[b][key] for b in range(blocks)])[: campaign.landings] for key in results[0]
+    }
     info = {
         "landings": campaign.landings,
         "controller": job.controller,
