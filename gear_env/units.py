@@ -1,7 +1,8 @@
 """Exact conversions between the paper's US customary units and SI.
 
 The code works in SI everywhere (m, s, kg, N, Pa, m², m³).  The paper works in
-lbf, in, psi and lb; these factors are the exact definitions, so a round trip
+lbf, in, psi and lb; these factors are the exact definitions (``PSI`` and
+``FOOT`` to within the rounding their comments explain), so a round trip
 ``to_x(from_x(v))`` is exact up to floating-point rounding.
 
 >>> from gear_env import units
@@ -18,6 +19,8 @@ INCH = 0.0254  # m
 # 12·INCH is one unit in the last place below 0.3048; kept, as the v0 results were recorded with it (a 10 ft/s
 # sink rate of 3.0479999999999996 m/s), and they reproduce bit for bit.
 FOOT = 12.0 * INCH  # m
+# The value MODEL.md and the standards tables print, 5.2e-14 below LBF / INCH**2 (6894.757293168361); kept, as
+# the v0 results were recorded with it and reproduce bit for bit.
 PSI = 6894.757293168  # Pa (lbf/in²)
 POUND_MASS = 0.45359237  # kg
 SQUARE_INCH = INCH**2  # m²

@@ -258,6 +258,38 @@ def test_batch_rejects_mixed_time_steps():
         simulate.drop_tests([NOMINAL, replace(NOMINAL, time_step=5e-4)])
 
 
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"t_end": math.inf}, "t_end must be a finite number"),
+        ({"t_end": "0.1"}, "t_end must be a finite number"),
+        ({"t_end": True}, "t_end must be a finite number"),
+        ({"t_end": 4e-4}, r"t_end must be at least one time_step \(0.001 s\)"),
+        ({"orifice": math.inf}, "orifice must be a finite number"),
+        ({"orifice": True}, "orifice must be a finite number"),
+        ({"orifice": -1e-4}, "orifice must be positive"),
+        # A NaN from a schedule was integrated and blamed on the plant at the end.
+        ({"orifice": lambda t, s: math.nan}, r"orifice\(t, state\) must return one finite area or 1 .* at t = 0.0 s"),
+        ({"orifice": lambda t, s: None}, r"orifice\(t, state\) must return one finite area"),
+        ({"orifice": lambda t, s: np.ones(3) * 1e-4}, r"returned .* of shape \(3,\)"),
+        ({"orifice": lambda t, s: "wide"}, r"orifice\(t, state\) must return areas \(m²\); at t = 0.0 s"),
+    ],
+)
+def test_drop_test_names_a_bad_argument(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        simulate.drop_test(NOMINAL, **kwargs)
+
+
+def test_drop_tests_refuse_what_is_not_a_config():
+    with pytest.raises(ValueError, match=r"configs\[1\] must be a DropTestConfig, got 'F-15'"):
+        simulate.drop_tests([NOMINAL, "F-15"])
+
+
+def test_a_trajectory_is_a_mapping_of_its_series_names(passive_drop):
+    assert "stroke" in passive_drop and "gas_temperature" not in passive_drop  # a v0 drop has no thermal gas
+    assert list(passive_drop) == list(passive_drop.series)
+
+
 def test_schedule_is_clipped_to_the_valve_range():
     run = simulate.drop_test(NOMINAL, orifice=lambda t, s: 1.0, t_end=0.05)
     assert np.all(run["orifice_command"] == NOMINAL.strut.orifice_area_max)
@@ -323,6 +355,9 @@ def test_single_friction_energy_error_converges_at_first_order():
         (lambda s: simulate.constant_velocity(s, 1.0, n_points=1), "n_points"),
         (lambda s: simulate.static_stroke(s, 1e5, -1.0), "ambient_temperature"),
         (lambda s: simulate.static_stroke(s, math.nan), "load"),
+        (lambda s: simulate.lumped_mass(s, 4000.0, 3.0, duration=0.001), "duration must be at least one time_step"),
+        (lambda s: simulate.lumped_mass("strut", 4000.0, 3.0), "strut must be a StrutParams"),
+        (lambda s: simulate.constant_velocity("strut", 1.0), "strut must be a StrutParams"),
     ],
 )
 def test_strut_conditions_name_a_bad_argument(call, field):

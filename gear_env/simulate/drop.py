@@ -8,6 +8,7 @@ from dataclasses import replace
 import numpy as np
 
 from gear_env import metrics, presets
+from gear_env.params import _checks
 from gear_env.params.drop import DropTestConfig
 from gear_env.physics import drop as dp
 from gear_env.physics import integrate
@@ -29,13 +30,16 @@ def drop_test(
     Args:
         config: the strut, tire, drop condition and time steps.
         orifice: ``None`` for the passive strut (``strut.orifice_area``, no valve);
-            a number for another fixed orifice; or a schedule
+            a positive number for another fixed orifice (m², another passive strut:
+            not clipped to the valve's range); or a schedule
             ``area = orifice(t, state)`` of time and state (see
             :data:`SCHEDULE_STATE`; arrays of shape ``(1,)`` here), evaluated once
             per ``time_step`` and held, clipped to
             ``[orifice_area_min, orifice_area_max]``, reaching the orifice
-            through the valve lag ``valve_time_constant``.
-        t_end: simulated time (s); ``config.duration`` by default.
+            through the valve lag ``valve_time_constant``; a value that is not
+            finite, or not one area or one per drop, raises ``ValueError``.
+        t_end: simulated time (s), at least one ``time_step`` and rounded to a whole
+            number of them; ``config.duration`` by default.
 
     Returns:
         A :class:`Trajectory` sampled every ``config.time_step`` with series
@@ -73,6 +77,9 @@ def drop_tests(
     """
     if not configs:
         raise ValueError("configs must not be empty")
+    for i, config in enumerate(configs):
+        if not isinstance(config, DropTestConfig):
+            raise ValueError(f"configs[{i}] must be a DropTestConfig, got {config!r}")
     first = configs[0]
     for config in configs:
         for name in ("time_step", "max_substep") + (("duration",) if t_end is None else ()):
@@ -80,9 +87,11 @@ def drop_tests(
                 raise ValueError(
                     f"all configs must share {name}: {getattr(config, name)!r} != {getattr(first, name)!r}"
                 )
+    if t_end is not None:
+        _checks.positive("t_end", t_end)
+        if t_end < first.time_step:
+            raise ValueError(f"t_end must be at least one time_step ({first.time_step!r} s), got {t_end!r}")
     duration = first.duration if t_end is None else t_end
-    if not duration > 0.0:
-        raise ValueError(f"t_end must be positive, got {t_end!r}")
     dt, n_steps = first.time_step, int(round(duration / first.time_step))
     params = np.stack([dp.pack_drop(config) for config in configs])
     lowest, highest = params[:, st.ORIFICE_AREA_MIN], params[:, st.ORIFICE_AREA_MAX]
@@ -91,9 +100,8 @@ def drop_tests(
     elif callable(orifice):
         fixed = None
     else:
+        _checks.positive("orifice", orifice)
         fixed = np.full(len(configs), float(orifice))
-        if not np.all(fixed > 0.0):
-            raise ValueError(f"orifice area must be positive, got {orifice!r}")
     if fixed is not None:
         # A fixed orifice has no valve: the area state starts at, and stays at, the area.
         state = np.stack([dp.drop_initial_state(c, a) for c, a in zip(configs, fixed, strict=True)])
@@ -105,16 +113,29 @@ def drop_tests(
         commands = np.empty((n_steps + 1, len(configs), 1))
         state = np.stack([dp.drop_initial_state(c, c.strut.orifice_area) for c in configs])
         for step in range(n_steps + 1):
-            named = _schedule_state(state, params)
-            area = np.clip(
-                np.broadcast_to(np.asarray(orifice(step * dt, named), dtype=float), (len(configs),)), lowest, highest
-            )
+            area = np.clip(_scheduled_area(orifice, step * dt, _schedule_state(state, params)), lowest, highest)
             states[step], commands[step, :, 0] = state, area
             if step < n_steps:
                 integrate.advance(integrate.DROP_TEST, state, params, commands[step], dt, first.max_substep)
     check_finite(states, "drop_test", "a non-finite state")
     time = np.arange(n_steps + 1) * dt
     return [_drop_trajectory(time, states[:, i], params[i], commands[:, i], configs[i]) for i in range(len(configs))]
+
+
+def _scheduled_area(orifice: OrificeSchedule, time: float, state: Mapping[str, np.ndarray]) -> np.ndarray:
+    """``orifice(time, state)`` as ``(N,)`` areas, refused unless finite and one area or one per drop: a NaN
+    would otherwise be integrated and reported at the end as a diverged plant."""
+    size = len(state["stroke"])
+    try:
+        area = np.asarray(orifice(time, state), dtype=float)
+    except (TypeError, ValueError) as error:
+        raise ValueError(f"orifice(t, state) must return areas (m²); at t = {time!r} s: {error}") from None
+    if area.shape not in ((), (1,), (size,)) or not np.all(np.isfinite(area)):
+        raise ValueError(
+            f"orifice(t, state) must return one finite area or {size} (m²); at t = {time!r} s it returned "
+            f"{area!r} of shape {area.shape}"
+        )
+    return np.broadcast_to(area, (size,))
 
 
 def _schedule_state(state: np.ndarray, params: np.ndarray) -> dict:

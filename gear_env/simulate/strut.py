@@ -19,6 +19,12 @@ __getattr__ = moved(
 )
 
 
+def _check_strut(strut):
+    """A :class:`StrutParams`, refused with a ``ValueError`` before anything reads it."""
+    if not isinstance(strut, StrutParams):
+        raise ValueError(f"strut must be a StrutParams, got {strut!r}")
+
+
 def _check_orifice(orifice_area):
     """``None`` (the strut's own) or a positive area (m²)."""
     if orifice_area is not None:
@@ -43,6 +49,7 @@ def constant_velocity(
         and ``gas_pressure`` (Pa), and with the thermal gas ``gas_temperature`` (K);
         metrics ``peak_strut_force`` (N).
     """
+    _check_strut(strut)
     positive("stroke_rate", stroke_rate)
     _check_orifice(orifice_area)
     count("n_points", n_points, least=2)
@@ -91,7 +98,8 @@ def lumped_mass(
     """Condition 2 ("test two"): one mass on the strut, base fixed, started at ``ṡ = sink_rate``.
 
     Gravity acts on the mass, lift ``lift_ratio·mass·g`` against it.  The
-    paper ran RK4 at 0.003 s, which is the default sampling step here.
+    paper ran RK4 at 0.003 s, which is the default sampling step here;
+    ``duration`` is rounded to a whole number of steps (at least one).
 
     Returns:
         Series ``stroke`` (m), ``stroke_rate`` (m/s), ``acceleration`` (m/s²),
@@ -101,8 +109,11 @@ def lumped_mass(
         ``peak_strut_force`` (N), ``final_stroke`` (m) and ``static_stroke`` (m), where
         the gas force alone carries the net weight.
     """
+    _check_strut(strut)
     for name, value in (("mass", mass), ("duration", duration), ("time_step", time_step), ("max_substep", max_substep)):
         positive(name, value)
+    if duration < time_step:
+        raise ValueError(f"duration must be at least one time_step ({time_step!r} s), got {duration!r}")
     non_negative("sink_rate", sink_rate)
     within("lift_ratio", lift_ratio, 0.0, 1.0)
     _check_orifice(orifice_area)

@@ -18,7 +18,8 @@ class Trajectory:
             name's docs in each simulation function give the unit).
         metrics: scalar results (SI, or as documented by the simulation).
 
-    ``trajectory["stroke"]`` is ``trajectory.series["stroke"]``.
+    ``trajectory["stroke"]`` is ``trajectory.series["stroke"]``; ``"gas_temperature" in trajectory`` and
+    iterating over it go over the series' names (as a mapping's keys).
     """
 
     time: np.ndarray
@@ -32,6 +33,13 @@ class Trajectory:
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.series[name]
+
+    # Without these, ``in`` and iteration fall back to __getitem__(0), __getitem__(1), ...: a KeyError.
+    def __contains__(self, name) -> bool:
+        return name in self.series
+
+    def __iter__(self):
+        return iter(self.series)
 
 
 def check_finite(states: np.ndarray, where: str, what: str = "non-finite states") -> None:
