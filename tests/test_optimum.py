@@ -14,6 +14,8 @@ import pytest
 pytest.importorskip("scipy")
 pytest.importorskip("control")
 
+from tolerances import recorded_physics_rtol  # noqa: E402
+
 from baselines.benchmark.drop_test import SUITES  # noqa: E402
 from baselines.optimum import SUBSET_SIZE, normalized_scores, optima  # noqa: E402
 from baselines.optimum.data import load  # noqa: E402
@@ -129,6 +131,21 @@ def test_the_files_zero_is_the_benchmarks_passive(name):
     _, histories = controller_histories(suite, _size(suite), ["passive"])
     stored = [d["controllers"]["passive"]["peak_W"] for d in load()["suites"][name]["drops"]]
     np.testing.assert_allclose([h[0].peak_ground_force_W for h in histories], stored, rtol=1e-9)
+
+
+@pytest.mark.parametrize("name", [s.name for s in SUITES if s.num_envs == 1])
+def test_every_controller_run_again_is_its_record_and_no_better_than_the_optimum(name):
+    # The file's own check of the optimum against its controllers holds by construction (it is their minimum):
+    # run them again. Monte-Carlo drops are left to passive above (64 drops of 8 controllers is minutes).
+    suite = suite_named(name)
+    drop = load()["suites"][name]["drops"][0]
+    _, (histories,) = controller_histories(suite, 1, list(drop["controllers"]))
+    for controller, history in zip(drop["controllers"], histories, strict=True):
+        stored = drop["controllers"][controller]
+        assert history.peak_ground_force_W == pytest.approx(stored["peak_W"], rel=recorded_physics_rtol()), controller
+        assert history.bottomed == stored["bottomed"], controller
+        if not history.bottomed:
+            assert history.peak_ground_force_W >= drop["optimum_W"], controller
 
 
 def test_normalized_scores_run_from_passive_to_the_optimum():
