@@ -28,9 +28,11 @@ and (:func:`env_speed`) every registered id of :data:`gear_env.registry.VERSIONS
   after one whole episode, so that the first touch of the recording
   buffer's memory (paid once per environment) stays out of the timing;
 * (:func:`autoreset_speed`) the vector environment at N = 4,096 over one
-  whole episode of every member and the autoreset step after it, every
-  scenario knob randomized (:data:`RANDOMIZED_RANGES`), so that the timing
-  includes the episode ends (their metrics) and the randomized resets.
+  whole episode of every member and the autoreset step after it, with the
+  scenarios randomized (:data:`RANDOMIZED_RANGES`: DropTest's sink rate and
+  sprung mass, both versions, their other knobs at the preset's values;
+  every knob of Retraction and Actuator), so that the timing includes the
+  episode ends (their metrics) and the randomized resets.
 
 The reference is Gymnasium's ``Pendulum-v1`` measured in the same run the
 way the speed issue measures it and the way our single environments are:
@@ -38,10 +40,11 @@ way the speed issue measures it and the way our single environments are:
 steps, OrderEnforcing, PassiveEnvChecker), actions sampled before the
 timing, and the loop a user writes, resetting when an episode ends (one
 reset per 200 steps, inside the timing).  It is timed beside every figure
-(:class:`PendulumReference`): each repeat of a figure's timing is followed by
-Pendulum-v1 for as long, and the figure's ratio (``× Pendulum-v1``, the
-targets) is the median over its repeats of its rate over the mean of the
-Pendulum rates just before and after it.  This machine's speed switches
+(:class:`PendulumReference`): each repeat of a figure's timing is preceded
+(after its untimed preparation) and followed by Pendulum-v1, and the
+figure's ratio (``× Pendulum-v1``, the targets) is the median over its
+repeats of its rate over the mean of the Pendulum rates just before and
+after it.  This machine's speed switches
 between two levels about 1.5 apart every second or so, so a figure and a
 reference timed seconds apart can land on different levels; absolute rates
 move from machine to machine and with the load, ratios timed side by side
@@ -90,10 +93,14 @@ def best_time(function, repeats: int = 3) -> float:
 class PendulumReference:
     """The run's reference, Gymnasium's ``Pendulum-v1``, timed beside every figure.
 
-    :meth:`measure` times a figure's repeats, each followed by Pendulum-v1 for as long, and records the
-    figure's ratio: the median over the repeats of the figure's rate over the mean of the Pendulum
-    rates just before and after that repeat.  :attr:`samples` are the Pendulum rates (steps/s).
+    :meth:`measure` times a figure's repeats, each between two samples of Pendulum-v1 (the one before as long
+    as the previous repeat, :attr:`FIRST_BEFORE` before the first; the one after as long as the repeat), and
+    records the figure's ratio: the median over the repeats of the figure's rate over the mean of the
+    Pendulum rates just before and after that repeat.  :attr:`samples` are the Pendulum rates (steps/s).
     """
+
+    #: Length (s) of the Pendulum sample before a figure's first repeat, whose own length is not known yet.
+    FIRST_BEFORE = 0.05
 
     def __init__(self, actions: int = 200, seed: int = 0):
         self.env = gym.make("Pendulum-v1")
@@ -103,7 +110,6 @@ class PendulumReference:
         self.samples = []
         self.ratios = {}
         self._pendulum_rate(0.05)  # warm-up
-        self._last = self._sample(0.01)
 
     def _pendulum_rate(self, duration: float) -> float:
         """Steps per second over whole passes of the sampled actions lasting at least ``duration`` s."""
@@ -127,19 +133,23 @@ class PendulumReference:
     def measure(self, name: str, run, steps: int, repeats: int, prepare=None) -> float:
         """The best rate of ``repeats`` timings of ``run`` (``steps`` steps each); its ratio goes to :attr:`ratios`.
 
-        ``prepare``, if given, is called before each timing, untimed.
+        ``prepare``, if given, is called before each timing, untimed, and before its Pendulum sample.
         """
         rates, ratios = [], []
+        duration = self.FIRST_BEFORE
         for _ in range(repeats):
             if prepare is not None:
                 prepare()
+            # Sampled here, after everything untimed: a sample from before the figure's warm-up (compilation,
+            # a whole episode) was seconds old, and this machine's speed changes level every second or so.
+            before = self._sample(duration)
             start = time.perf_counter()
             run()
             elapsed = time.perf_counter() - start
             after = self._sample(elapsed)
             rates.append(steps / elapsed)
-            ratios.append(rates[-1] / (0.5 * (self._last + after)))
-            self._last = after
+            ratios.append(rates[-1] / (0.5 * (before + after)))
+            duration = elapsed
         self.ratios[name] = float(np.median(ratios))
         return max(rates)
 
@@ -315,7 +325,8 @@ def env_speed(
     return results
 
 
-#: Scenario ranges of :func:`autoreset_speed` by environment name (each version randomizes its v0 knobs).
+#: Scenario ranges of :func:`autoreset_speed` by environment name, each version alike: DropTest's are 2 of
+#: its knobs (v0 has 5, v1 9; the rest keep the preset's values), Retraction's and Actuator's all of theirs.
 RANDOMIZED_RANGES = {
     "DropTest": {"sink_rate_range": (2.4384, 3.6576), "sprung_mass_scale_range": (0.85, 1.15)},
     "Retraction": {
@@ -473,7 +484,17 @@ def write_markdown(results: dict, path, command: str, **kwargs) -> Path:
     return path
 
 
-def main(argv=None) -> dict:
+#: Defaults of the environment timings' options: with ``--no-envs`` they time nothing, so giving one is an error.
+ENV_OPTION_DEFAULTS = {
+    "steps": 1000,
+    "vector_sizes": (1, 64, 1024, 4096),
+    "vector_steps": 100,
+    "repeats": 9,
+    "autoreset_size": 4096,
+}
+
+
+def _parse(argv) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="gear-env-speed", description=__doc__.splitlines()[0])
     parser.add_argument(
         "--out",
@@ -482,26 +503,57 @@ def main(argv=None) -> dict:
     )
     parser.add_argument("--batch", type=positive_int, default=4096, help="drops in the batch (default: 4096)")
     parser.add_argument("--no-envs", action="store_true", help="skip the environment measurements")
+    # Each default is None, to tell an option given with --no-envs from one left out.
+    defaults = ENV_OPTION_DEFAULTS
     parser.add_argument(
-        "--steps", type=positive_int, default=1000, help="single-environment steps timed (default: 1000)"
+        "--steps", type=positive_int, help=f"single-environment steps timed (default: {defaults['steps']})"
     )
     parser.add_argument(
         "--vector-sizes",
         type=positive_ints,
-        default=(1, 64, 1024, 4096),
-        help="vector batch sizes (default: 1,64,1024,4096)",
+        help="vector batch sizes (default: " + ",".join(map(str, defaults["vector_sizes"])) + ")",
     )
-    parser.add_argument("--vector-steps", type=positive_int, default=100, help="vector steps timed (default: 100)")
     parser.add_argument(
-        "--repeats", type=positive_int, default=9, help="repeats of each environment timing (default: 9)"
+        "--vector-steps", type=positive_int, help=f"vector steps timed (default: {defaults['vector_steps']})"
+    )
+    parser.add_argument(
+        "--repeats",
+        type=positive_int,
+        help="repeats of each environment timing; the drop-test figures keep their own (3 of one drop, 2 of the "
+        f"batch, 1 of solve_ivp) (default: {defaults['repeats']})",
     )
     parser.add_argument(
         "--autoreset-size",
         type=non_negative_int,
-        default=4096,
-        help="vector size of the whole-episode autoreset timing, 0 to skip it (default: 4096)",
+        help=f"vector size of the whole-episode autoreset timing, 0 to skip it (default: {defaults['autoreset_size']})",
     )
     args = parser.parse_args(argv)
+    given = [f"--{name.replace('_', '-')}" for name in defaults if getattr(args, name) is not None]
+    if args.no_envs and given:
+        parser.error(f"{', '.join(given)} set the environment timings, which --no-envs skips")
+    for name, default in defaults.items():
+        if getattr(args, name) is None:
+            setattr(args, name, default)
+    # Made before measuring: a missing directory found at the end lost the whole run to a traceback.
+    out = Path(args.out)
+    single = out.suffix == ".json" or out.is_file()
+    args.paths = [out] if single else [out / "speed.json", out / "speed.md"]
+    try:
+        args.paths[0].parent.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        parser.error(f"--out {args.out}: {error}")
+    return args
+
+
+def main(argv=None) -> int:
+    """The ``gear-env-speed`` command: :func:`run`, then 0 (its wrapper exits with what this returns)."""
+    run(argv)
+    return 0
+
+
+def run(argv=None) -> dict:
+    """Measure, print and write the figures of the command line ``argv`` (``sys.argv[1:]`` by default); return them."""
+    args = _parse(argv)
     # The reference is timed beside every rate, the core batch's included; with no environments, no ratios.
     reference = None if args.no_envs else PendulumReference()
     results = {
@@ -527,12 +579,7 @@ def main(argv=None) -> dict:
         print(
             f"{verdict} {check['figure']} / {check['reference']} = {check['ratio']:.3g} (at least {check['minimum']:g})"
         )
-    out = Path(args.out)
-    if out.suffix == ".json" or out.is_file():
-        paths = [out]
-    else:
-        out.mkdir(parents=True, exist_ok=True)
-        paths = [out / "speed.json", out / "speed.md"]
+    paths = args.paths
     with open(paths[0], "w") as handle:
         json.dump(results, handle, indent=2)
     if len(paths) > 1:
@@ -544,4 +591,4 @@ def main(argv=None) -> dict:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

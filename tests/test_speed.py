@@ -1,5 +1,6 @@
 """The speed benchmark runs and writes its numbers; it asserts no timings (those vary by machine)."""
 
+import importlib.metadata
 import json
 import sys
 
@@ -11,7 +12,7 @@ from gear_env.registry import VERSIONS
 
 def test_speed_benchmark_writes_its_figures(tmp_path, capsys):
     out = tmp_path / "speed.json"
-    results = speed.main(["--batch", "8", "--no-envs", "--out", str(out)])
+    results = speed.run(["--batch", "8", "--no-envs", "--out", str(out)])
     written = json.loads(out.read_text())
     assert written == json.loads(json.dumps(results))
     drop = written["drop_test"]
@@ -24,14 +25,14 @@ def test_speed_benchmark_writes_its_figures(tmp_path, capsys):
 def test_speed_benchmark_runs_without_scipy(tmp_path, monkeypatch):
     # gear-env-speed is a core script and scipy an extra: only the solve_ivp comparison needs it.
     monkeypatch.setitem(sys.modules, "scipy.integrate", None)
-    drop = speed.main(["--batch", "8", "--no-envs", "--out", str(tmp_path / "speed.json")])["drop_test"]
+    drop = speed.run(["--batch", "8", "--no-envs", "--out", str(tmp_path / "speed.json")])["drop_test"]
     assert "solve_ivp_rk45_rtol1e-6_s" not in drop and drop["core_batch_per_drop_s"] > 0.0
 
 
 def test_markdown_table_of_a_tiny_run(tmp_path):
     argv = ["--batch", "4", "--steps", "5", "--vector-sizes", "1,2", "--vector-steps", "2", "--repeats", "1"]
     argv += ["--autoreset-size", "2"]
-    results = speed.main([*argv, "--out", str(tmp_path / "out")])
+    results = speed.run([*argv, "--out", str(tmp_path / "out")])
     written = json.loads((tmp_path / "out" / "speed.json").read_text())
     assert written == json.loads(json.dumps(results))
     lines = (tmp_path / "out" / "speed.md").read_text().splitlines()
@@ -60,26 +61,37 @@ def test_markdown_table_of_a_tiny_run(tmp_path):
     assert lines[end + 1] == "| Target | Ratio | Minimum | Met |"
 
 
-def test_a_ratio_pairs_each_repeat_with_the_pendulum_timings_beside_it(monkeypatch):
+def test_a_ratio_pairs_each_repeat_with_the_pendulum_timings_just_before_and_after_it(monkeypatch):
     reference = speed.PendulumReference()
-    # Pendulum-v1 at 100 steps/s before the first repeat, then 300 and 100 after the repeats; each repeat
-    # takes 0.5 s of the fake clock for 100 steps (200 steps/s).
-    reference._last = 100.0
-    after = iter([300.0, 100.0, 100.0])
-    monkeypatch.setattr(reference, "_pendulum_rate", lambda duration: next(after))
+    calls = []
+    # Pendulum-v1's rates (steps/s) before and after each repeat: 300 after the first, 100 at every other sample.
+    rates = iter([100.0, 300.0, 100.0, 100.0, 100.0, 100.0])
+
+    def pendulum_rate(duration):
+        calls.append(("pendulum", duration))
+        return next(rates)
+
+    monkeypatch.setattr(reference, "_pendulum_rate", pendulum_rate)
+    # Each repeat takes 0.5 s of the fake clock for 100 steps (200 steps/s).
     clock = iter([0.0, 0.5, 1.0, 1.5, 2.0, 2.5])
     monkeypatch.setattr(speed.time, "perf_counter", lambda: next(clock))
-    assert reference.measure("figure", lambda: None, 100, 3) == 200.0
-    # Repeat ratios 200/200, 200/200 and 200/100: the median is 1, where the best rate over the fastest
-    # Pendulum sample would say 0.67 and over the slowest 2.
-    assert reference.ratios == {"figure": 1.0}
-    assert reference.samples[-3:] == [300.0, 100.0, 100.0]
+    run, prepare = lambda: calls.append("run"), lambda: calls.append("prepare")
+    assert reference.measure("figure", run, 100, 3, prepare) == 200.0
+    # Sampled after the untimed preparation, right before the timing: the first for FIRST_BEFORE, then for
+    # as long as the repeat before.
+    first = ["prepare", ("pendulum", reference.FIRST_BEFORE), "run", ("pendulum", 0.5)]
+    assert calls == first + ["prepare", ("pendulum", 0.5), "run", ("pendulum", 0.5)] * 2
+    # Repeat ratios 200/200, 200/100 and 200/100: the median is 2.  Reusing the sample after the first repeat
+    # (300) as the second's before would give the second 200/200 and a median of 1; the best rate over the
+    # fastest sample says 0.67.
+    assert reference.ratios == {"figure": 2.0}
+    assert reference.samples == [100.0, 300.0, 100.0, 100.0, 100.0, 100.0]
     figures = reference.figures()
-    assert figures["pendulum_steps_per_s"] == max(reference.samples)
-    assert figures["pendulum_samples"] == len(reference.samples)
+    assert figures["pendulum_steps_per_s"] == 300.0 and figures["pendulum_slowest_steps_per_s"] == 100.0
+    assert figures["pendulum_samples"] == 6
     ratios = reference.all_ratios()
     assert list(ratios)[:2] == ["pendulum_steps_per_s", "pendulum_slowest_steps_per_s"]
-    assert ratios["pendulum_steps_per_s"] == 1.0 and ratios["figure"] == 1.0
+    assert ratios["pendulum_steps_per_s"] == 1.0 and ratios["figure"] == 2.0
     reference.close()
 
 
@@ -129,3 +141,102 @@ def test_bad_counts_are_usage_errors(argv, capsys):
     with pytest.raises(SystemExit) as stop:
         speed.main(argv)
     assert stop.value.code == 2 and "argument" in capsys.readouterr().err
+
+
+class _FakeReference:
+    def figures(self):
+        return {"pendulum_steps_per_s": 1.0}
+
+    def all_ratios(self):
+        return {"pendulum_steps_per_s": 1.0}
+
+    def close(self):
+        pass
+
+
+@pytest.fixture
+def fake_timings(monkeypatch):
+    """The command's timings replaced by fakes that record their arguments (nothing is timed)."""
+    calls = {}
+
+    def drop_speed(batch_size, reference):
+        calls["drop_speed"] = batch_size
+        return {"batch_size": batch_size}
+
+    def env_speed(*args):
+        calls["env_speed"] = args[:-1]
+        return {"single_env_steps_per_s": 1.0}
+
+    def autoreset_speed(size, reference):
+        calls["autoreset_speed"] = size
+        return {}
+
+    monkeypatch.setattr(speed, "PendulumReference", _FakeReference)
+    monkeypatch.setattr(speed, "drop_speed", drop_speed)
+    monkeypatch.setattr(speed, "env_speed", env_speed)
+    monkeypatch.setattr(speed, "autoreset_speed", autoreset_speed)
+    return calls
+
+
+def test_the_console_script_exits_0_after_a_run(tmp_path, fake_timings, capsys):
+    (script,) = importlib.metadata.entry_points(group="console_scripts", name="gear-env-speed")
+    with pytest.raises(SystemExit) as stop:
+        sys.exit(script.load()(["--out", str(tmp_path / "speed.json")]))  # what the generated wrapper does
+    assert stop.value.code in (0, None)
+    captured = capsys.readouterr()
+    assert captured.err == "" and "wrote" in captured.out
+    assert json.loads((tmp_path / "speed.json").read_text())["drop_test"] == {"batch_size": 4096}
+
+
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [
+        ([], ((1000, (1, 64, 1024, 4096), 100, 9), 4096)),
+        (["--steps", "5", "--vector-sizes", "2", "--repeats", "1", "--autoreset-size", "0"], ((5, (2,), 100, 1), None)),
+    ],
+)
+def test_the_environment_options_reach_the_timings(argv, expected, tmp_path, fake_timings):
+    speed.main([*argv, "--out", str(tmp_path / "speed.json")])
+    assert (fake_timings["env_speed"], fake_timings.get("autoreset_speed")) == expected
+
+
+@pytest.mark.parametrize(
+    "option",
+    [
+        ["--steps", "5"],
+        ["--vector-sizes", "1,2"],
+        ["--vector-steps", "2"],
+        ["--repeats", "1"],
+        ["--autoreset-size", "0"],
+    ],
+)
+def test_environment_options_with_no_envs_are_usage_errors(option, tmp_path, fake_timings, capsys):
+    with pytest.raises(SystemExit) as stop:
+        speed.main(["--no-envs", *option, "--out", str(tmp_path / "speed.json")])
+    err = capsys.readouterr().err
+    assert stop.value.code == 2 and option[0] in err and "--no-envs skips" in err
+    assert fake_timings == {}  # nothing measured
+
+
+def test_the_help_says_repeats_time_the_environments_only(capsys):
+    with pytest.raises(SystemExit) as stop:
+        speed.main(["--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert stop.value.code == 0
+    assert "repeats of each environment timing; the drop-test figures keep their own" in text
+    assert "(default: 1,64,1024,4096)" in text and "(default: 9)" in text
+
+
+def test_out_makes_its_directories_before_measuring(tmp_path, fake_timings):
+    speed.main(["--out", str(tmp_path / "new" / "speed.json")])
+    assert json.loads((tmp_path / "new" / "speed.json").read_text())["drop_test"] == {"batch_size": 4096}
+    speed.main(["--out", str(tmp_path / "a" / "b")])
+    assert {path.name for path in (tmp_path / "a" / "b").iterdir()} == {"speed.json", "speed.md"}
+
+
+def test_an_out_that_cannot_be_made_is_a_usage_error(tmp_path, fake_timings, capsys):
+    (tmp_path / "file").write_text("")
+    with pytest.raises(SystemExit) as stop:
+        speed.main(["--out", str(tmp_path / "file" / "speed.json")])
+    assert stop.value.code == 2 and "--out" in capsys.readouterr().err
+    assert fake_timings == {}  # refused before measuring
