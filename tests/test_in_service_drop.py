@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from physics_checks import check_batch_equals_rows
 from scipy.integrate import solve_ivp
-from tolerances import REFERENCE_CPU, on_reference_cpu, recorded_physics_rtol
+from tolerances import cpu_kind, recorded_physics_rtol, v0_digests
 
 from gear_env import DropParams, StrutParams, TireParams, metrics, presets, simulate, units
 from gear_env.params.drop import IN_SERVICE_FIELDS
@@ -85,13 +85,18 @@ def test_v0_figures_recorded_before_section_8_are_unchanged(case):
         np.testing.assert_allclose(got, values, rtol=PHYSICS_RTOL, atol=PHYSICS_RTOL * scale, err_msg=name)
 
 
-@pytest.mark.skipif(not on_reference_cpu(), reason=f"the digests are bit for bit on {REFERENCE_CPU} only")
+#: The whole series' digests on this CPU: the reference's own where it was recorded (tolerances.REFERENCE_CPU),
+#: this CPU's recorded ones (tests/data/record_cpu_digests.py) elsewhere.
+DIGESTS = v0_digests("drop", REFERENCE["cases"])
+
+
+@pytest.mark.skipif(DIGESTS is None, reason=f"no digests recorded for {cpu_kind()} (tests/data/record_cpu_digests.py)")
 @pytest.mark.parametrize("case", list(REFERENCE["cases"]))
-def test_v0_series_are_bit_for_bit_on_the_reference_cpu(case):
-    """The whole series of each v0 case, bit for bit, where they were recorded (tolerances.REFERENCE_CPU)."""
+def test_v0_series_are_bit_for_bit_on_a_cpu_with_digests(case):
+    """The whole series of each v0 case, bit for bit, on a CPU whose digests are recorded."""
     recorded = REFERENCE["cases"][case]
     run = MAKER.cases()[case][1]()
-    assert MAKER.digest(run, list(recorded["series"])) == recorded["digest"], "not bit-identical to v0"
+    assert MAKER.digest(run, list(recorded["series"])) == DIGESTS[case], "not bit-identical to v0"
 
 
 def _defaults(kind):

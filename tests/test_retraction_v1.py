@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tolerances import recorded_physics_rtol
+from tolerances import cpu_kind, recorded_physics_rtol, v0_digests
 
 from gear_env import presets, simulate, units
 from gear_env.params import RetractionGeometry, RetractionLoads
@@ -91,6 +91,33 @@ def test_v0_episodes_are_the_recorded_ones(name):
     _close(actions[steps], recorded["actions"], name, "actions")
     for key, values in recorded["info"].items():
         _close(infos[key][index], values, name, key)
+
+
+#: Digests of the whole trajectories and episodes on this CPU (tolerances.v0_digests), or None.
+DIGESTS = v0_digests("retraction", REFERENCE["cases"])
+EPISODE_DIGESTS = v0_digests("episodes", REFERENCE["episodes"])
+
+
+@pytest.mark.skipif(DIGESTS is None, reason=f"no digests recorded for {cpu_kind()} (tests/data/record_cpu_digests.py)")
+@pytest.mark.parametrize("name", list(REFERENCE["cases"]))
+def test_v0_trajectories_are_bit_for_bit_on_a_cpu_with_digests(name):
+    module = _reference_module()
+    make, _ = {**module.retraction_cases(), **module.actuator_cases()}[name]
+    run = make()
+    series = [run.series[key] for key in REFERENCE["cases"][name]["series_names"]]
+    assert module.digest(series) == DIGESTS[name], "not bit-identical to v0"
+
+
+@pytest.mark.skipif(
+    EPISODE_DIGESTS is None, reason=f"no digests recorded for {cpu_kind()} (tests/data/record_cpu_digests.py)"
+)
+@pytest.mark.parametrize("name", list(REFERENCE["episodes"]))
+def test_v0_episodes_are_bit_for_bit_on_a_cpu_with_digests(name):
+    module = _reference_module()
+    make_env, env_name, controller, seed = module.episode_cases()[name]
+    observations, rewards, actions, infos, _ = module.run_episode(make_env, env_name, controller, seed)
+    info = [infos[key] for key in REFERENCE["episodes"][name]["info"]]
+    assert module.digest([observations, rewards, actions, *info]) == EPISODE_DIGESTS[name], "not bit-identical to v0"
 
 
 def test_an_open_latch_is_v0_up_to_the_capture():

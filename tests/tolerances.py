@@ -54,12 +54,46 @@ CPU_DEPENDENT_SUITES = {"Retraction": ("in_service_nose_high", "in_service_high_
 #: 7 of the 12 v0 drop cases differ, while every sampled figure and metric of the drops, retractions and open-loop
 #: actuator runs is within 1e-12. One closed loop is not: Actuator-v0's PID episode, whose sampled rewards (small
 #: squared tracking errors) are 1.9e-9 from the recorded ones, its velocities 1.1e-9 and its return 2.1e-11.
-#: Round-off moves with the CPU, so "bit for bit" holds on the reference CPU only.
+#: Round-off moves with the CPU, so the references' digests hold on the reference CPU only; another CPU gets its own,
+#: recorded from the code whose figures match the references within the cross-CPU spread
+#: (``tests/data/record_cpu_digests.py``, :func:`v0_digests`), so that v0 is pinned bit for bit there too.
 REFERENCE_CPU = "Intel(R) Xeon(R) Processor"
 #: Physics figures within one CPU kind: round-off of the comparison itself.
 PHYSICS_RTOL = 1e-12
 #: Physics figures recorded on another CPU kind: the largest measured difference (1.9e-9, above), times about 50.
 PHYSICS_CROSS_CPU_RTOL = 1e-7
+
+
+def cpu_kind() -> str:
+    """The model name with its family and model numbers (``/proc/cpuinfo``): a VM may show a generic model name
+    ("AMD EPYC") for CPUs of several generations, whose round-off (their libm paths) need not agree."""
+    from gear_env.speed import cpu_model
+
+    numbers = {}
+    try:
+        with open("/proc/cpuinfo") as handle:
+            for line in handle:
+                key, _, value = line.partition(":")
+                if key.strip() in ("cpu family", "model") and key.strip() not in numbers:
+                    numbers[key.strip()] = value.strip()
+    except OSError:
+        pass
+    detail = ", ".join(f"{key} {value}" for key, value in numbers.items())
+    return f"{cpu_model()} ({detail})" if detail else cpu_model()
+
+
+def v0_digests(section: str, recorded: dict) -> dict | None:
+    """``case -> digest`` of the v0 references' ``section`` (``"drop"``, ``"retraction"``, ``"episodes"``) for this
+    CPU: on :data:`REFERENCE_CPU` the references' own (``recorded``, their cases), elsewhere those that
+    ``tests/data/record_cpu_digests.py`` recorded for this :func:`cpu_kind`, or ``None`` where it recorded none."""
+    import json
+    from pathlib import Path
+
+    if on_reference_cpu():
+        return {case: record["digest"] for case, record in recorded.items()}
+    path = Path(__file__).with_name("data") / "v0_cpu_digests.json"
+    mine = json.loads(path.read_text())["cpus"].get(cpu_kind()) if path.exists() else None
+    return None if mine is None else mine[section]
 
 
 def on_reference_cpu() -> bool:

@@ -10,7 +10,8 @@ bit-identity), as JSON floats (Python's shortest round-trip repr, so the file ho
 the float64 values exactly).  ``tests/test_in_service_drop.py`` recomputes the same cases with the current code and
 compares them at 1e-12 relative and the digests bit for bit on the CPU that recorded them, where any larger
 difference is a change of v0's arithmetic; on another CPU, round-off differs and the figures are compared within
-the measured cross-CPU spread (``tests/tolerances.py``, ``docs/reproducibility.md``).
+the measured cross-CPU spread (``tests/tolerances.py``, ``docs/reproducibility.md``), and the digests bit for bit
+where ``record_cpu_digests.py`` recorded that CPU's own.
 
 The cases (:func:`cases`) cover every v0 path of the drop-test core: the three passive presets, a semi-active
 state-feedback schedule through the valve lag, a free fall onto the ground, the smallest and largest fixed

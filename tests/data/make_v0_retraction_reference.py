@@ -11,7 +11,8 @@ the file holds the float64 values exactly).  ``tests/test_retraction_v1.py`` rec
 current code and compares them at 1e-12 relative on the CPU that recorded them, where any larger difference is a
 change of v0's arithmetic (the classical controllers here are element-wise NumPy, no BLAS); on another CPU,
 round-off differs and the figures are compared within the measured cross-CPU spread (``tests/tolerances.py``,
-``docs/reproducibility.md``).
+``docs/reproducibility.md``).  The digests are compared bit for bit on the CPU that recorded them, and on a CPU
+whose own ``record_cpu_digests.py`` recorded.
 
 The cases (:func:`cases`):
 
