@@ -203,8 +203,7 @@ class ActuatorController(Controller):
     design = None
 
     def __init__(self, config: ActuatorTestConfig, scales: dict | None = None, design: str | None = None):
-        super().__init__(config)
-        self.scales = dict(spec(ENV).observation_scales(config) if scales is None else scales)
+        super().__init__(config, scales)
         model = design or self.design or config.actuator.model
         self.model = "simple" if model == "simple" else "compressible"
         a = config.actuator

@@ -55,11 +55,15 @@ class Controller:
 
     Args:
         config: the environment's nominal configuration (what the designer knows).
+        scales: the observation's calibration (SI per unit of each channel) that the benchmark passes
+            (``factory(config, **calibration)``); default: the environment's
+            :meth:`gear_env.registry.EnvSpec.observation_scales` of ``config``.
 
     Attributes:
         name: the controller's name in the registry and the leaderboard.
         env_name: the environment it is for (a key of :data:`CONTROLLERS`).
         config: the nominal configuration it was designed on.
+        scales: the calibration, a dict (``None`` for a controller of no registered environment).
         obs_dim, act_dim: observation and action sizes.
         num_envs: the batch size its state is sized for (``None`` before the first call or
             after ``reset()`` without a size: sized by the next call).
@@ -70,9 +74,12 @@ class Controller:
     obs_dim = 0
     act_dim = 1
 
-    def __init__(self, config):
+    def __init__(self, config, scales: dict | None = None):
         self.config = config
         self.num_envs = None
+        if scales is None and self.env_name in registry.ENVS:
+            scales = registry.spec(self.env_name).observation_scales(config)
+        self.scales = None if scales is None else dict(scales)
 
     def reset(self, num_envs: int | None = None) -> None:
         """Clear the internal state (integrators, filters, estimators) for ``num_envs`` environments.
@@ -154,11 +161,24 @@ class PolicyController(Controller):
 
 
 def register(env_name: str, name: str | None = None):
-    """Class decorator: add a controller factory to :data:`CONTROLLERS` ``[env_name]`` under ``name``."""
+    """Class decorator: add a controller factory to :data:`CONTROLLERS` ``[env_name]`` under ``name`` (default:
+    its ``name`` attribute).
+
+    Raises:
+        ValueError: ``env_name`` is not an environment of :data:`gear_env.registry.ENVS` (a version's controllers
+            are its environment's: ``"DropTest"``, not ``"DropTest-v1"``), or ``name`` is taken by another factory
+            (the package's own controllers are loaded first, so that a user's ``"pid"`` is refused rather than
+            replaced by the built-in one when it loads).
+    """
+    if env_name not in registry.ENVS:
+        raise ValueError(f"env_name must be one of {sorted(registry.ENVS)} (versions share them), got {env_name!r}")
 
     def decorate(factory):
         key = name or factory.name
-        CONTROLLERS.setdefault(env_name, {})[key] = factory
+        table = _registered(env_name)  # the built-in ones first (during their own import: those so far)
+        if table.get(key, factory) is not factory:
+            raise ValueError(f"controller {key!r} of {env_name!r} is registered already ({table[key]!r})")
+        table[key] = factory
         return factory
 
     return decorate

@@ -45,7 +45,7 @@ from baselines.drop_estimation import (
     polytrope_shape,
 )
 from gear_env import units
-from gear_env.envs.drop_test import IN_SERVICE_SENSORS, observation_scales
+from gear_env.envs.drop_test import IN_SERVICE_SENSORS
 from gear_env.metrics import ideal_peak_force
 from gear_env.params.drop import DropTestConfig
 from gear_env.physics import drop as dp
@@ -70,8 +70,7 @@ class DropTestController(Controller):
     obs_dim = 8
 
     def __init__(self, config: DropTestConfig, scales: dict | None = None):
-        super().__init__(config)
-        self.scales = dict(observation_scales(config) if scales is None else scales)
+        super().__init__(config, scales)
         strut, drop = config.strut, config.drop
         self.area_min, self.area_max = strut.orifice_area_min, strut.orifice_area_max
         self.dt = config.time_step

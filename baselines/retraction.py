@@ -140,9 +140,8 @@ class RetractionController(Controller):
     obs_dim = 11
 
     def __init__(self, config: RetractionConfig, scales: dict | None = None, time_fraction=None):
-        super().__init__(config)
+        super().__init__(config, scales)
         self.time_fraction = DESIGN_TIME_FRACTION if time_fraction is None else time_fraction
-        self.scales = dict(spec(ENV).observation_scales(config) if scales is None else scales)
         a = config.actuator
         self.cx, self.cy = a.flow_gain, a.piston_area
         self.cpl = a.flow_pressure_coefficient + a.leakage_coefficient

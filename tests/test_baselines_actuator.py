@@ -99,3 +99,37 @@ def test_benchmark_quick_writes_the_schema(tmp_path):
         assert np.isfinite(row["rms_error"])
     # The committed docs/results/Actuator.md is what this code writes (every suite has its full size).
     check_committed_leaderboard("Actuator", tmp_path)
+
+
+def test_a_minimal_controller_as_the_docs_describe_it_is_ranked(tmp_path):
+    """A subclass with only ``_act`` (the benchmark calls its factory with ``scales=``): the base takes the
+    calibration, ``self.scales``, by default the environment's of the config."""
+    from baselines.controller import Controller, register
+
+    @register("Actuator")
+    class ProportionalGain(Controller):
+        name, env_name, obs_dim = "test_p_gain", "Actuator", 10
+
+        def _act(self, obs):
+            return 3.0 * obs[:, :1]
+
+    try:
+        cfg = config("compressible")
+        assert ProportionalGain(cfg).scales == observation_scales(cfg)
+        result = benchmark.run(["Actuator"], ["test_p_gain"], quick=True, out=tmp_path, plots=False, progress=False)
+        assert {row["controller"] for row in result["rows"]} == {"test_p_gain"}
+    finally:
+        del CONTROLLERS["Actuator"]["test_p_gain"]
+
+
+def test_register_refuses_an_unknown_environment_and_a_taken_name():
+    from baselines.controller import Controller, register
+
+    with pytest.raises(
+        ValueError, match=r"env_name must be one of \['Actuator', 'DropTest', 'Retraction'\].*'DropTest-v1'"
+    ):
+        register("DropTest-v1")
+    # The built-in "pid" is loaded first, so a user's is refused rather than replaced by it when it loads.
+    with pytest.raises(ValueError, match="controller 'pid' of 'Actuator' is registered already"):
+        register("Actuator")(type("MyPID", (Controller,), {"name": "pid", "env_name": "Actuator"}))
+    assert CONTROLLERS["Actuator"]["pid"] is ax.ActuatorPID
