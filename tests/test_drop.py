@@ -269,7 +269,10 @@ def test_batch_rejects_mixed_time_steps():
         ({"orifice": True}, "orifice must be a finite number"),
         ({"orifice": -1e-4}, "orifice must be positive"),
         # A NaN from a schedule was integrated and blamed on the plant at the end.
-        ({"orifice": lambda t, s: math.nan}, r"orifice\(t, state\) must return one finite area or 1 .* at t = 0.0 s"),
+        (
+            {"orifice": lambda t, s: math.nan},
+            r"orifice\(t, state\) must return one finite area, or one per drop \(1\), in m²; at t = 0.0 s",
+        ),
         ({"orifice": lambda t, s: None}, r"orifice\(t, state\) must return one finite area"),
         ({"orifice": lambda t, s: np.ones(3) * 1e-4}, r"returned .* of shape \(3,\)"),
         ({"orifice": lambda t, s: "wide"}, r"orifice\(t, state\) must return areas \(m²\); at t = 0.0 s"),

@@ -3,6 +3,7 @@
 import copy
 import math
 import pickle
+import warnings
 from dataclasses import replace
 
 import gymnasium as gym
@@ -375,3 +376,14 @@ def test_record_metrics_must_be_a_bool(flag):
     with pytest.raises(ValueError, match="record_metrics must be True or False"):
         DropTestVectorEnv(2, record_metrics=flag)
     assert DropTestVectorEnv(2, record_metrics=np.bool_(False)).core.trajectory.shape[0] == 0
+
+
+def test_a_vector_env_of_a_config_of_another_duration_without_its_episode_length_warns():
+    # gym.make_vec keeps the registered length (1,500 steps): a 3 s drop was cut at 1.5 s.
+    longer = replace(BASE, duration=3.0)
+    with pytest.warns(UserWarning, match=r"config.duration is 3.0 s \(3000 steps\), but the episodes end after 1500"):
+        gym.make_vec("gear_env/DropTest-v0", num_envs=2, config=longer)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UserWarning)  # not the v0 id's DeprecationWarning
+        gym.make_vec("gear_env/DropTest-v0", num_envs=2, config=longer, max_episode_steps=3000)
+        DropTestVectorEnv(2, longer)  # the config's own length

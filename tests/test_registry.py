@@ -108,6 +108,16 @@ def test_the_core_s_own_keywords_are_refused_by_name(env):
         gym.make_vec(env.id, num_envs=2, record=False)
 
 
+def test_a_keyword_the_environment_does_not_take_is_named_with_what_it_takes():
+    # Before: "DropTestSimulator.__init__() got an unexpected keyword argument", an internal class and no list.
+    with pytest.raises(TypeError, match=r"'sink_rate' \(did you mean 'sink_rate_range'\?\); it takes config, "):
+        gym.make("gear_env/DropTest-v0", sink_rate=(2.5, 3.5))
+    with pytest.raises(TypeError, match=r"'ambient_temperature_range' \(an argument of the in-service drop test"):
+        gym.make("gear_env/DropTest-v0", ambient_temperature_range=(250.0, 300.0))
+    with pytest.raises(TypeError, match=r"'lock_penaltie' \(did you mean 'lock_penalty'\?\); it takes num_envs, "):
+        gym.make_vec("gear_env/Retraction-v1", num_envs=2, lock_penaltie=1.0)
+
+
 #: What each environment class's docstring states, as Gymnasium's classic-control classes do (what ``help`` shows).
 DOC_SECTIONS = ("## Description", "## Observation Space", "## Arguments", "| Num |", "```python", "gym.make(")
 

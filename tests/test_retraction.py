@@ -387,6 +387,11 @@ def test_validation_names_the_field(make, field):
         make()
 
 
+def test_a_retraction_of_another_config_is_refused_by_name():
+    with pytest.raises(ValueError, match="config must be a RetractionConfig, got DropTestConfig"):
+        retraction(presets.F15_DROP_TEST)
+
+
 def test_unknown_mode():
     with pytest.raises(ValueError, match="mode"):
         retraction(CONFIG, mode="teleport")

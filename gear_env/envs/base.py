@@ -8,7 +8,10 @@
 This module holds autoreset bookkeeping, info packing and spaces.
 """
 
+import difflib
+import inspect
 import numbers
+import warnings
 
 import gymnasium as gym
 import numpy as np
@@ -45,12 +48,63 @@ def _one_float(action) -> float | None:
 _CORE_KEYWORDS = ("record", "capacity")
 
 
-def _simulator_kwargs(kwargs: dict, instead: str) -> dict:
-    """``kwargs`` for the :class:`Simulator`; ``ValueError`` for a keyword of the core's own, naming ``instead``."""
+def scenario_keywords(simulator: type) -> list[str]:
+    """The keyword arguments a :class:`Simulator` subclass takes after its config (a version that passes the rest
+    on, ``**v0_options``, takes its parent's too), less the core's own (:data:`_CORE_KEYWORDS`)."""
+    names = []
+    for cls in simulator.__mro__:
+        if "__init__" not in vars(cls):
+            continue
+        parameters = inspect.signature(cls.__init__).parameters.values()
+        names += [p.name for p in parameters if p.kind is p.KEYWORD_ONLY and p.name not in names]
+        if not any(p.kind is p.VAR_KEYWORD for p in parameters):
+            break
+    return [name for name in names if name not in _CORE_KEYWORDS]
+
+
+def _simulator_kwargs(kwargs: dict, instead: str, simulator: type, own: tuple) -> dict:
+    """``kwargs`` for ``simulator``; ``ValueError`` for a keyword of the core's own, naming ``instead``, and
+    ``TypeError`` for one it does not take, listing those it does with the environment's ``own`` (rather than
+    the core's ``TypeError``, which names an internal class and lists nothing)."""
     for name in _CORE_KEYWORDS:
         if name in kwargs:
             raise ValueError(f"{name!r} is set by the environment, not an argument of it; {instead}")
+    known = scenario_keywords(simulator)
+    for name in kwargs:
+        if name in known:
+            continue
+        later = [cls for cls in _subclasses(simulator) if name in scenario_keywords(cls)]
+        # A knob given as a value: the environments take ranges (``sink_rate_range``), a reset its value.
+        close = [f"{name}_range"] if f"{name}_range" in known else difflib.get_close_matches(name, known, 1, 0.75)
+        if later:
+            hint = f" (an argument of the {later[0].NAME} environment, a later version)"
+        else:
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+        raise TypeError(
+            f"the {simulator.NAME} environment got an unexpected keyword argument {name!r}{hint}; "
+            f"it takes {', '.join(own + tuple(known))}"
+        )
     return kwargs
+
+
+def warn_if_cut(simulator: type, config, steps: int | None) -> None:
+    """Warn where a vector environment's episodes would end after ``steps`` (its ``max_episode_steps``, ``None``:
+    the config's own) that are the default config's length while ``config``'s duration is another: made through
+    ``gym.make_vec``, a config with another duration keeps the registered length unless it is passed too.  (The
+    single environment cannot see its ``TimeLimit``, so the same mistake through ``gym.make`` is only
+    documented.)"""
+    own = simulator.duration_steps_for(config)
+    if steps is not None and steps == simulator.duration_steps_for(simulator.DEFAULT_CONFIG) != own:
+        warnings.warn(
+            f"config.duration is {config.duration!r} s ({own} steps), but the episodes end after {steps} steps, "
+            f"the registered max_episode_steps of the default config; pass max_episode_steps={own} as well",
+            stacklevel=3,
+        )
+
+
+def _subclasses(cls: type) -> list[type]:
+    """Every subclass of ``cls``, depth first (a version's simulator subclasses the one before it)."""
+    return [sub for direct in cls.__subclasses__() for sub in (direct, *_subclasses(direct))]
 
 
 def _snapshot(generator) -> tuple:
@@ -98,7 +152,12 @@ class GearEnv(gym.Env):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
         self.render_mode = render_mode
-        kwargs = _simulator_kwargs(kwargs, "the single environment records every episode for info['metrics']")
+        kwargs = _simulator_kwargs(
+            kwargs,
+            "the single environment records every episode for info['metrics']",
+            self.Simulator,
+            ("config", "render_mode"),
+        )
         self.core = self.Simulator(1, config, **kwargs)
         self.config = self.core.config
         self.action_space, self.observation_space = box_spaces(self.core.OBS_LOW, self.core.OBS_HIGH)
@@ -200,6 +259,7 @@ class GearVectorEnv(gym.vector.VectorEnv):
         config = self.Simulator.check_config(self.Simulator.DEFAULT_CONFIG if config is None else config)
         duration_steps = self.Simulator.duration_steps_for(config)
         steps = duration_steps if max_episode_steps is None else check_count("max_episode_steps", max_episode_steps)
+        warn_if_cut(self.Simulator, config, max_episode_steps)
         # A 0-d array: comparing the step counts with it is a third of the cost of comparing with a Python int.
         self._max_steps = np.array(steps, dtype=np.int64)
         self.core = self.Simulator(
@@ -207,7 +267,12 @@ class GearVectorEnv(gym.vector.VectorEnv):
             config,
             record=check_flag("record_metrics", record_metrics),
             capacity=max(steps, duration_steps) + 1,
-            **_simulator_kwargs(kwargs, "record_metrics=False stops the recording (and info['metrics'])"),
+            **_simulator_kwargs(
+                kwargs,
+                "record_metrics=False stops the recording (and info['metrics'])",
+                self.Simulator,
+                ("num_envs", "config", "max_episode_steps", "autoreset_mode", "record_metrics", "render_mode"),
+            ),
         )
         self.num_envs = self.core.num_members
         self.config = self.core.config

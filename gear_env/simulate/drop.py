@@ -132,8 +132,8 @@ def _scheduled_area(orifice: OrificeSchedule, time: float, state: Mapping[str, n
         raise ValueError(f"orifice(t, state) must return areas (m²); at t = {time!r} s: {error}") from None
     if area.shape not in ((), (1,), (size,)) or not np.all(np.isfinite(area)):
         raise ValueError(
-            f"orifice(t, state) must return one finite area or {size} (m²); at t = {time!r} s it returned "
-            f"{area!r} of shape {area.shape}"
+            f"orifice(t, state) must return one finite area, or one per drop ({size}), in m²; "
+            f"at t = {time!r} s it returned {area!r} of shape {area.shape}"
         )
     return np.broadcast_to(area, (size,))
 

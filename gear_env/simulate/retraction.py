@@ -72,6 +72,8 @@ def retraction(
         is above it).
     """
     config = RetractionConfig() if config is None else config
+    if not isinstance(config, RetractionConfig):
+        raise ValueError(f"config must be a RetractionConfig, got {config!r}")
     if mode not in RETRACTION_MODES:
         raise ValueError(f"mode must be one of {list(RETRACTION_MODES)}, got {mode!r}")
     if mode == "constant_velocity":
