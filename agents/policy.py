@@ -150,6 +150,18 @@ def observation_adapter(env: str, trained: dict | None, actual: dict | None):
     return adapt
 
 
+def _default_scales(env_id: str, config) -> dict | None:
+    """The environment's observation scales of ``config`` (the classical controllers' default), or ``None`` for
+    an id the registry does not know."""
+    from gear_env.registry import spec
+
+    try:
+        version = spec(env_id)
+    except ValueError:
+        return None
+    return version.observation_scales(config)
+
+
 def _env_module(env: str):
     """The environment's module (``gear_env.envs.<module>``, :attr:`gear_env.registry.EnvSpec.module`), or ``None``."""
     from gear_env.registry import ENVS
@@ -171,7 +183,8 @@ def _observation_bounds(env: str):
 
 
 class AgentPolicy:
-    """A trained SB3 model with its observation normalization: acts on raw environment observations.
+    """A trained SB3 model with its observation normalization: acts on raw environment observations (a residual
+    policy through its :meth:`controller`).
 
     Attributes:
         model: the Stable-Baselines3 model, or its policy alone for an exported ``policy.pt``
@@ -216,8 +229,9 @@ class AgentPolicy:
     def residual(self) -> dict | None:
         """``{"base", "scale", "base_kwargs"}`` of a residual policy (``train.json``), else ``None``.
 
-        A residual policy's :meth:`predict` is the *correction* in ``[-1, 1]``; :meth:`controller`
-        returns the full law, ``clip(base(obs) + scale · correction, -1, 1)`` (:mod:`agents.residual`).
+        A residual policy's network outputs the *correction* in ``[-1, 1]`` (:meth:`correction`), and :meth:`predict`
+        refuses it; :meth:`controller` returns the full law, ``clip(base(obs) + scale · correction, -1, 1)``
+        (:mod:`agents.residual`), which acts on raw observations.
         """
         return self.meta.get("residual") or None
 
@@ -230,9 +244,47 @@ class AgentPolicy:
         return out.astype(np.float32)
 
     def predict(self, obs, deterministic: bool = True):
-        """``(actions, None)`` as SB3's ``predict``, for raw observations ``(obs_dim,)`` or ``(N, obs_dim)``."""
+        """``(actions, None)`` as SB3's ``predict``, for raw observations ``(obs_dim,)`` or ``(N, obs_dim)``.
+
+        Raises:
+            ValueError: a residual policy (:attr:`residual`), whose actions need its base controller: act with
+                :meth:`controller` instead.
+        """
+        if self.residual is not None:
+            # Its output acts through a stateful controller (a correction to its action, or one of its gains), and
+            # with features it reads that controller's estimates too: a raw observation alone gives no action.
+            raise ValueError(self._residual_predict_error())
+        return self._predict(obs, deterministic)
+
+    def correction(self, seen, deterministic: bool = True) -> np.ndarray:
+        """A residual policy's network output on its own observation ``seen`` (``(N, k)``: the raw observation,
+        adapted, and/or its base's features, as :class:`agents.residual.ResidualController` builds it): the
+        correction in ``[-1, 1]``, or the knob's setting."""
+        return self._predict(seen, deterministic)[0]
+
+    def _predict(self, obs, deterministic):
         action, state = self.model.predict(self.normalize_obs(obs), deterministic=deterministic)
         return action, state
+
+    def _residual_predict_error(self) -> str:
+        base, knob = self.residual.get("base"), self.residual.get("knob")
+        output = f"the base's gain {knob['name']!r}" if knob else "a correction to the base's action"
+        shown = {
+            "the raw observation": self.residual.get("raw", True),
+            "the base's features": self.residual.get("features"),
+        }
+        seen = " and ".join(name for name, on in shown.items() if on)
+        width = int(np.prod(self.observation_space.shape))
+        return (
+            f"{self._label()} is a residual policy on the base controller {base!r}: its network outputs {output} and "
+            f"observes {width} values ({seen}), so predict(obs) gives no action; act on raw observations with "
+            "policy.controller(config).act(obs), which builds the base and combines it with the network's output "
+            "(policy.correction(seen) is that output, on the network's own observation)"
+        )
+
+    def _label(self) -> str:
+        """The policy as a message names it: its directory, else its algorithm and environment."""
+        return self.folder.name if self.folder is not None else f"{self.algo} policy of {self.env_id}"
 
     def __call__(self, obs) -> np.ndarray:
         """Deterministic actions only."""
@@ -241,14 +293,23 @@ class AgentPolicy:
     def controller(self, config, name: str | None = None, **calibration):
         """A :class:`baselines.controller.PolicyController` for an environment calibrated as ``calibration``.
 
-        ``calibration`` is what the benchmark passes its controller factories (DropTest:
-        ``scales=...``); observations are mapped onto the training calibration first
+        ``calibration`` is what the benchmark passes its controller factories (``scales=...``); without
+        ``scales`` (or with ``scales=None``) it is the environment's
+        :meth:`gear_env.registry.EnvSpec.observation_scales` of ``config``, as the classical controllers
+        default theirs and as the benchmark passes it on a suite of ``config`` without ranges (DropTest's
+        Monte-Carlo suites are calibrated over their sink-rate range: pass theirs).  ``config=None`` (the
+        training environment itself, :mod:`agents.train`'s validation without benchmark suites) keeps the
+        training calibration.  Observations are mapped onto the training calibration first
         (:func:`observation_adapter`).  For a residual policy (:attr:`residual`), a
         :class:`agents.residual.ResidualController`: the base controller designed on ``config`` and
         ``calibration`` (raw observations) plus ``scale ×`` the policy's correction.
         """
         from baselines.controller import AGENT_PREFIX, PolicyController
 
+        if config is not None and calibration.get("scales") is None:
+            scales = _default_scales(self.env_id, config)
+            if scales is not None:  # without it the adapter would leave the training calibration in place
+                calibration["scales"] = scales
         adapt = observation_adapter(self.env_name, self.calibration, calibration)
 
         def policy(obs):
@@ -271,7 +332,7 @@ class AgentPolicy:
                     f"gives {expected}: trained against another version of the base"
                 )
             raw_dim = raw_dim or base.obs_dim
-            return ResidualController(base, self, self.residual["scale"], name or AGENT_PREFIX + self.algo,
+            return ResidualController(base, self.correction, self.residual["scale"], name or AGENT_PREFIX + self.algo,
                                       adapt=adapt, features=features, gate=self.residual.get("gate"),
                                       knob=self.residual.get("knob"), raw=raw, obs_dim=raw_dim)  # fmt: skip
         return PolicyController(
@@ -386,7 +447,8 @@ def load(path_or_name, env_id: str | None = None) -> AgentPolicy:
         env_id: the environment id, when the metadata does not say (or to pick a shipped policy).
 
     Returns:
-        An :class:`AgentPolicy`; ``policy.predict(raw_obs)`` → ``(actions, None)``.
+        An :class:`AgentPolicy`; ``policy.predict(raw_obs)`` → ``(actions, None)``, or for a residual policy
+        (the shipped ones are) ``policy.controller(config).act(raw_obs)``.
 
     Raises:
         ValueError: the policy's ``train.json`` names another environment than ``env_id`` (:func:`check_env_id`).

@@ -250,7 +250,7 @@ class ResidualController(Controller):
 
     Args:
         base: the classical controller (its state is this controller's state).
-        policy: ``obs_batch (float32) -> correction batch``; e.g. an :class:`agents.AgentPolicy`.
+        policy: ``obs_batch (float32) -> correction batch``; e.g. :meth:`agents.AgentPolicy.correction`.
         scale: the correction's bound (in action units).
         name: the leaderboard name (``agent:<algo>``).
         adapt: ``raw obs -> obs`` the policy was trained with (:func:`agents.observation_adapter`), or ``None``.

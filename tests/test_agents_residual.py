@@ -404,3 +404,35 @@ def test_a_policy_trained_on_other_base_features_is_refused_with_a_clear_error(r
         ValueError, match="observes 12 values, but force_tracking with features=False, raw=True gives 8"
     ):
         policy.controller(config, **agent_train.controller_calibration(DROP, FAST_KWARGS, config))
+
+
+def test_predict_refuses_a_residual_policy_and_correction_is_the_networks_output(residual_run):
+    out, _ = residual_run
+    policy = agents.load(out)
+    raw = np.random.default_rng(0).uniform(-1, 1, (3, 8)).astype(np.float32)
+    # Once a shape error from NumPy (8 values normalized with 12 statistics): now what to do instead.
+    with pytest.raises(ValueError, match=rf"{out.name} is a residual policy on the base controller 'force_tracking'"):
+        policy.predict(raw)
+    with pytest.raises(ValueError, match=r"observes 12 values \(the raw observation and the base's features\)"):
+        policy(raw[0])
+    seen = np.concatenate([raw, np.zeros((3, 4), dtype=np.float32)], axis=1)
+    expected, _ = policy.model.predict(policy.normalize_obs(seen), deterministic=True)
+    np.testing.assert_array_equal(policy.correction(seen), expected)
+
+
+def test_a_controller_without_scales_gets_the_environments_calibration_of_its_config(residual_run):
+    from gear_env import presets, registry
+
+    out, _ = residual_run
+    policy = agents.load(out)
+    config = presets.F15_DROP_TEST  # its stroke rate is scaled by 3.05 m/s; the training's by 3.66 (FAST_KWARGS)
+    explicit = policy.controller(config, scales=registry.spec("DropTest").observation_scales(config))
+    (name,) = agents.register_agents([("res", out)])
+    for default in (
+        policy.controller(config),
+        policy.controller(config, scales=None),
+        make_controller("DropTest", name, config),
+    ):
+        assert default.adapt is not None  # once None: the observations left in the training calibration
+        np.testing.assert_array_equal(default.adapt.factor, explicit.adapt.factor)
+        assert default.base.scales == explicit.base.scales

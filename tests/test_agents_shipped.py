@@ -12,6 +12,7 @@ and its figures must also match the ones recorded at shipping (``train.json``, w
 
 import json
 
+import gymnasium as gym
 import numpy as np
 import pytest
 from tolerances import RECORDED_RTOL
@@ -23,6 +24,8 @@ import agents  # noqa: E402
 from agents.drift import differences  # noqa: E402
 from agents.ship import check  # noqa: E402
 from baselines.benchmark import ENVS  # noqa: E402
+from baselines.controller import AGENT_PREFIX, make_controller, rollout  # noqa: E402
+from gear_env import registry  # noqa: E402
 
 SHIPPED = {p.name: p for p in agents.shipped_policies()}
 
@@ -69,3 +72,46 @@ def test_shipped_policy_meets_its_targets(name, tmp_path):
         assert difference <= RECORDED_RTOL[env], f"{suite}: {key} {now!r} now, {then!r} recorded"
     if env == "DropTest":  # the ratio to the ideal peak force is reported on every suite
         assert all(np.isfinite(f["mean_ideal_ratio"]) for f in result["figures"].values())
+
+
+@pytest.mark.parametrize("name", sorted(SHIPPED))
+def test_a_shipped_policy_acts_on_raw_observations_through_its_controller(name):
+    """``predict`` refuses a residual policy, saying what to use; that, the docs' recipe (``docs/agents/index.md``:
+    ``policy.controller(config).act(obs)`` on a single env), gives the nominal figures recorded at shipping."""
+    policy = agents.load(name)
+    env = gym.make(policy.env_id)
+    obs, _ = env.reset(seed=0)
+    with pytest.raises(ValueError, match=rf"{name} is a residual policy .*policy\.controller\(config\)\.act\(obs\)"):
+        policy.predict(obs)
+    controller = policy.controller(registry.spec(policy.env_id).default_config)
+    controller.reset(1)
+    done = False
+    while not done:
+        obs, _, terminated, truncated, info = env.step(controller.act(obs))
+        done = terminated or truncated
+    env.close()
+    bench = ENVS[policy.env_name]
+    nominal = next(suite for suite in bench.suites if suite.name == "nominal")
+    summary, recorded = bench.summarize([info["metrics"]], nominal), policy.meta["benchmark"]
+    figures = {"nominal": {key: summary[key] for key in recorded["nominal"]}}  # the figures shipping records
+    for difference, suite, key, now, then in differences(figures, recorded, ["nominal"]):
+        assert difference <= RECORDED_RTOL[policy.env_name], f"{suite}: {key} {now!r} now, {then!r} recorded"
+
+
+@pytest.mark.parametrize("name", sorted(SHIPPED))
+def test_an_agent_controller_without_scales_is_calibrated_as_the_benchmark_calibrates_its_config(name):
+    # DropTest_sac was trained over the Monte-Carlo sink rates (another stroke-rate scale than the nominal's): with
+    # no scales its observations were once left in the training calibration (2.38417 W, not the benchmark's 2.38313).
+    policy = agents.load(name)
+    bench = ENVS[policy.env_name]
+    nominal = next(suite for suite in bench.suites if suite.name == "nominal")
+    (agent,) = agents.register_agents([(policy.algo, policy)])
+    assert agent == AGENT_PREFIX + policy.algo
+    runs = [
+        make_controller(bench.name, agent, nominal.design, **bench.calibration(nominal)),  # the benchmark's
+        make_controller(bench.name, agent, nominal.design),
+        policy.controller(nominal.design),
+    ]
+    metrics = [rollout(bench.make_env(nominal, 1), controller)[0] for controller in runs]
+    for other in metrics[1:]:
+        assert other == metrics[0]

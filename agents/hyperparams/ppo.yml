@@ -40,7 +40,9 @@ gear_env/DropTest-v0: &drop_test
 
 # Retraction: 1,200 steps of 10 ms, dense quadratic force-tracking reward over the 7 s path plus the
 # peak-load penalty and the up-lock bonus: gamma 0.995 (horizon ~2 s of the path).
-# Scenario ranges go into env_kwargs once the benchmark fixes the Retraction suites.
+# No scenario ranges in env_kwargs: this entry (and Retraction-v1's, below) trains on its version's preset
+# alone, not on the benchmark's monte_carlo spread (MONTE_CARLO_RANGES, baselines/benchmark/retraction.py),
+# which the residual entries (residual_ppo.yml, residual_sac.yml, residual_td3.yml) give as ranges.
 gear_env/Retraction-v0: &retraction
   n_envs: 16
   n_timesteps: !!float 2e6
