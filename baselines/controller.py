@@ -63,7 +63,8 @@ class Controller:
         name: the controller's name in the registry and the leaderboard.
         env_name: the environment it is for (a key of :data:`CONTROLLERS`).
         config: the nominal configuration it was designed on.
-        scales: the calibration, a dict (``None`` for a controller of no registered environment).
+        scales: the calibration, a dict; ``None`` where none was given and the class names no registered
+            environment when constructed (:class:`PolicyController` sets its ``env_name`` after).
         obs_dim, act_dim: observation and action sizes.
         num_envs: the batch size its state is sized for (``None`` before the first call or
             after ``reset()`` without a size: sized by the next call).
@@ -168,7 +169,8 @@ def register(env_name: str, name: str | None = None):
         ValueError: ``env_name`` is not an environment of :data:`gear_env.registry.ENVS` (a version's controllers
             are its environment's: ``"DropTest"``, not ``"DropTest-v1"``), or ``name`` is taken by another factory
             (the package's own controllers are loaded first, so that a user's ``"pid"`` is refused rather than
-            replaced by the built-in one when it loads).
+            replaced by the built-in one when it loads); a factory of the same module and qualified name (a
+            reloaded module, a notebook cell run again) replaces it.
     """
     if env_name not in registry.ENVS:
         raise ValueError(f"env_name must be one of {sorted(registry.ENVS)} (versions share them), got {env_name!r}")
@@ -176,12 +178,17 @@ def register(env_name: str, name: str | None = None):
     def decorate(factory):
         key = name or factory.name
         table = _registered(env_name)  # the built-in ones first (during their own import: those so far)
-        if table.get(key, factory) is not factory:
+        if key in table and _origin(table[key]) != _origin(factory):  # a redefinition (a reload) replaces
             raise ValueError(f"controller {key!r} of {env_name!r} is registered already ({table[key]!r})")
         table[key] = factory
         return factory
 
     return decorate
+
+
+def _origin(factory) -> tuple:
+    """Where a factory is defined: the same class run again (a reloaded module, a re-run cell) is the same."""
+    return getattr(factory, "__module__", None), getattr(factory, "__qualname__", repr(factory))
 
 
 def register_agent(algo: str, loader: Callable) -> None:

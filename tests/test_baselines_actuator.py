@@ -133,3 +133,21 @@ def test_register_refuses_an_unknown_environment_and_a_taken_name():
     with pytest.raises(ValueError, match="controller 'pid' of 'Actuator' is registered already"):
         register("Actuator")(type("MyPID", (Controller,), {"name": "pid", "env_name": "Actuator"}))
     assert CONTROLLERS["Actuator"]["pid"] is ax.ActuatorPID
+
+
+def test_a_controller_defined_again_replaces_itself():
+    # A notebook cell run twice, or a reloaded module: the same module and qualified name.
+    from baselines.controller import Controller, register
+
+    def define():
+        @register("Actuator")
+        class Again(Controller):
+            name, env_name = "test_again", "Actuator"
+
+        return Again
+
+    try:
+        first, second = define(), define()
+        assert first is not second and CONTROLLERS["Actuator"]["test_again"] is second
+    finally:
+        del CONTROLLERS["Actuator"]["test_again"]

@@ -283,6 +283,11 @@ def test_drop_test_names_a_bad_argument(kwargs, message):
         simulate.drop_test(NOMINAL, **kwargs)
 
 
+def test_drop_test_takes_numbers_as_zero_dimensional_arrays():
+    run = simulate.drop_test(NOMINAL, orifice=np.array(5e-5), t_end=np.array(0.01))
+    assert run.time[-1] == pytest.approx(0.01) and np.all(run["orifice_area"] == 5e-5)
+
+
 def test_drop_tests_refuse_what_is_not_a_config():
     with pytest.raises(ValueError, match=r"configs\[1\] must be a DropTestConfig, got 'F-15'"):
         simulate.drop_tests([NOMINAL, "F-15"])

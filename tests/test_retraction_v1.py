@@ -101,11 +101,7 @@ EPISODE_DIGESTS = v0_digests("episodes", REFERENCE["episodes"])
 @pytest.mark.skipif(DIGESTS is None, reason=f"no digests recorded for {cpu_kind()} (tests/data/record_cpu_digests.py)")
 @pytest.mark.parametrize("name", list(REFERENCE["cases"]))
 def test_v0_trajectories_are_bit_for_bit_on_a_cpu_with_digests(name):
-    module = _reference_module()
-    make, _ = {**module.retraction_cases(), **module.actuator_cases()}[name]
-    run = make()
-    series = [run.series[key] for key in REFERENCE["cases"][name]["series_names"]]
-    assert module.digest(series) == DIGESTS[name], "not bit-identical to v0"
+    assert _reference_module().case_digest(name, REFERENCE["cases"][name]) == DIGESTS[name], "not bit-identical"
 
 
 @pytest.mark.skipif(
@@ -113,11 +109,8 @@ def test_v0_trajectories_are_bit_for_bit_on_a_cpu_with_digests(name):
 )
 @pytest.mark.parametrize("name", list(REFERENCE["episodes"]))
 def test_v0_episodes_are_bit_for_bit_on_a_cpu_with_digests(name):
-    module = _reference_module()
-    make_env, env_name, controller, seed = module.episode_cases()[name]
-    observations, rewards, actions, infos, _ = module.run_episode(make_env, env_name, controller, seed)
-    info = [infos[key] for key in REFERENCE["episodes"][name]["info"]]
-    assert module.digest([observations, rewards, actions, *info]) == EPISODE_DIGESTS[name], "not bit-identical to v0"
+    digest = _reference_module().episode_digest(name, REFERENCE["episodes"][name])
+    assert digest == EPISODE_DIGESTS[name], "not bit-identical to v0"
 
 
 def test_an_open_latch_is_v0_up_to_the_capture():

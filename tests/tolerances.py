@@ -57,6 +57,8 @@ CPU_DEPENDENT_SUITES = {"Retraction": ("in_service_nose_high", "in_service_high_
 #: Round-off moves with the CPU, so the references' digests hold on the reference CPU only; another CPU gets its own,
 #: recorded from the code whose figures match the references within the cross-CPU spread
 #: (``tests/data/record_cpu_digests.py``, :func:`v0_digests`), so that v0 is pinned bit for bit there too.
+#: Named by its model name alone: its family and model numbers were not recorded with the references, so another
+#: Xeon generation of the same generic name would be taken for it (and fail the digests it does not give).
 REFERENCE_CPU = "Intel(R) Xeon(R) Processor"
 #: Physics figures within one CPU kind: round-off of the comparison itself.
 PHYSICS_RTOL = 1e-12

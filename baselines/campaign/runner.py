@@ -403,8 +403,8 @@ def execute(campaign: CampaignPlan, address: str | None = None, progress: bool =
         if campaign.block_memory > largest:
             raise ClusterTooSmall(
                 f"a block of {job.block_size} landings records {campaign.block_memory / 1e9:.3g} GB of trajectories, "
-                f"more than the {largest / 1e9:.3g} GB of Ray memory of the cluster's largest node with "
-                f"{job.cpus_per_task:g} CPUs: lower block_size"
+                f"more than the {largest / 1e9:.3g} GB of Ray memory of the cluster's largest node with at "
+                f"least {job.cpus_per_task:g} CPUs: lower block_size"
             )
         # memory=: a node runs as many tasks at once as its Ray memory holds blocks, not one per CPU regardless.
         task = ray.remote(

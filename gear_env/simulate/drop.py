@@ -87,6 +87,7 @@ def drop_tests(
                 raise ValueError(
                     f"all configs must share {name}: {getattr(config, name)!r} != {getattr(first, name)!r}"
                 )
+    t_end, orifice = _scalar(t_end), _scalar(orifice)
     if t_end is not None:
         _checks.positive("t_end", t_end)
         if t_end < first.time_step:
@@ -120,6 +121,11 @@ def drop_tests(
     check_finite(states, "drop_test", "a non-finite state")
     time = np.arange(n_steps + 1) * dt
     return [_drop_trajectory(time, states[:, i], params[i], commands[:, i], configs[i]) for i in range(len(configs))]
+
+
+def _scalar(value):
+    """A 0-d array as its number (the checks take numbers); anything else as it is."""
+    return value.item() if isinstance(value, np.ndarray) and value.ndim == 0 else value
 
 
 def _scheduled_area(orifice: OrificeSchedule, time: float, state: Mapping[str, np.ndarray]) -> np.ndarray:

@@ -162,6 +162,20 @@ def digest(arrays) -> str:
     return h.hexdigest()
 
 
+def case_digest(name: str, recorded: dict) -> str:
+    """:func:`digest` of case ``name`` run now, over the series ``recorded`` (its record) names, in its order."""
+    make, _ = {**retraction_cases(), **actuator_cases()}[name]
+    run = make()
+    return digest([run.series[key] for key in recorded["series_names"]])
+
+
+def episode_digest(name: str, recorded: dict) -> str:
+    """:func:`digest` of episode ``name`` run now, over the columns and the ``info`` keys ``recorded`` names."""
+    make_env, env_name, controller, seed = episode_cases()[name]
+    observations, rewards, actions, infos, _ = run_episode(make_env, env_name, controller, seed)
+    return digest([observations, rewards, actions, *(infos[key] for key in recorded["info"])])
+
+
 def record(run, samples) -> dict:
     """The metrics and the sampled series of one trajectory, and the digest of all of it."""
     index = list(samples)

@@ -36,9 +36,9 @@ def _module(name):
 def drop_digests() -> dict:
     """``case -> digest`` of the drop reference's cases, over the series it recorded."""
     maker, reference = _module("make_v0_drop_reference"), json.loads((DATA / "v0_drop_reference.json").read_text())
+    cases = maker.cases()
     return {
-        name: maker.digest(make(), list(reference["cases"][name]["series"]))
-        for name, (_, make, _) in maker.cases().items()
+        name: maker.digest(cases[name][1](), list(recorded["series"])) for name, recorded in reference["cases"].items()
     }
 
 
@@ -46,16 +46,17 @@ def retraction_digests() -> tuple[dict, dict]:
     """``(case -> digest, episode -> digest)`` of the retraction reference, over the series and info it recorded."""
     maker = _module("make_v0_retraction_reference")
     reference = json.loads((DATA / "v0_retraction_reference.json").read_text())
-    cases = {}
-    for name, (make, _) in {**maker.retraction_cases(), **maker.actuator_cases()}.items():
-        run = make()
-        cases[name] = maker.digest([run.series[key] for key in reference["cases"][name]["series_names"]])
-    episodes = {}
-    for name, (make_env, env_name, controller, seed) in maker.episode_cases().items():
-        observations, rewards, actions, infos, _ = maker.run_episode(make_env, env_name, controller, seed)
-        keys = reference["episodes"][name]["info"]
-        episodes[name] = maker.digest([observations, rewards, actions, *(infos[key] for key in keys)])
+    cases = {name: maker.case_digest(name, recorded) for name, recorded in reference["cases"].items()}
+    episodes = {name: maker.episode_digest(name, recorded) for name, recorded in reference["episodes"].items()}
     return cases, episodes
+
+
+#: The tests of the v0 figures within the cross-CPU spread: this CPU's bits are pinned only where they pass.
+FIGURE_TESTS = (
+    "tests/test_in_service_drop.py::test_v0_figures_recorded_before_section_8_are_unchanged",
+    "tests/test_retraction_v1.py::test_v0_trajectories_are_the_recorded_ones",
+    "tests/test_retraction_v1.py::test_v0_episodes_are_the_recorded_ones",
+)
 
 
 def main() -> None:
@@ -64,6 +65,8 @@ def main() -> None:
 
     if on_reference_cpu():
         raise SystemExit(f"this is {REFERENCE_CPU}, whose digests are the references' own")
+    if subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", *FIGURE_TESTS]).returncode:
+        raise SystemExit("the v0 figures do not match the references here: no digests recorded")
     commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, check=False).stdout.strip()
     data = json.loads(OUT.read_text()) if OUT.exists() else {"about": __doc__.splitlines()[0], "cpus": {}}
     retraction, episodes = retraction_digests()
