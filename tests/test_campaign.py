@@ -631,7 +631,7 @@ def _nodes(*resources):
         (
             [{"CPU": 2.0, "memory": 1e6}, {"CPU": 1.0, "memory": 8e9}],
             2,
-            "more than the 0.001 GB of Ray memory of the cluster's largest node with 2 CPUs",
+            "more than the 0.001 GB of Ray memory of the cluster's largest node with at least 2 CPUs",
         ),
     ],
 )
